@@ -1,0 +1,34 @@
+# mantafsi_engine_types: plain data shared with render/ (no solver headers, no Eigen).
+add_library(mantafsi_engine_types INTERFACE)
+target_include_directories(mantafsi_engine_types INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/types/include)
+
+# One static library per engine module (src/<module>/*.cpp), so a module can be built and
+# tested on its own. None links an HTTP, SQL, JSON or GL library: those headers are not on
+# the engine's include path, so a wrong include fails to compile.
+function(mantafsi_engine_module name)
+    file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp)
+    set(target mantafsi_${name})
+    if(sources)
+        add_library(${target} STATIC ${sources})
+        target_link_libraries(${target} PRIVATE mantafsi_options)
+        set(scope PUBLIC)
+    else()
+        add_library(${target} INTERFACE)
+        set(scope INTERFACE)
+    endif()
+    target_include_directories(${target} ${scope} ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(${target} ${scope} mantafsi_engine_types Eigen3::Eigen OpenMP::OpenMP_CXX ${ARGN})
+    target_compile_definitions(${target} ${scope} EIGEN_MPL2_ONLY)
+endfunction()
+
+mantafsi_engine_module(core)
+mantafsi_engine_module(geometry mantafsi_core)
+mantafsi_engine_module(panel mantafsi_core mantafsi_geometry ${LAPACK_LIBRARIES})
+mantafsi_engine_module(vortex mantafsi_core)
+mantafsi_engine_module(structure mantafsi_core)
+mantafsi_engine_module(model mantafsi_core mantafsi_geometry)
+mantafsi_engine_module(coupling mantafsi_core mantafsi_geometry mantafsi_panel mantafsi_vortex
+                       mantafsi_structure mantafsi_model)
+
+add_library(mantafsi_engine INTERFACE)
+target_link_libraries(mantafsi_engine INTERFACE mantafsi_coupling)

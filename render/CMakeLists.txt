@@ -1,0 +1,10 @@
+# mantafsi_render: snapshot in, image out. Sees only the engine's plain data types.
+file(GLOB_RECURSE MANTAFSI_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(MANTAFSI_RENDER_SOURCES)
+    add_library(mantafsi_render STATIC ${MANTAFSI_RENDER_SOURCES})
+    target_include_directories(mantafsi_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(mantafsi_render PUBLIC mantafsi_engine_types PRIVATE mantafsi_options)
+else()
+    add_library(mantafsi_render INTERFACE)
+    target_link_libraries(mantafsi_render INTERFACE mantafsi_engine_types)
+endif()

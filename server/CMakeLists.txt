@@ -1,0 +1,1 @@
+# Filled in by the service and case-I/O modules.

@@ -1,0 +1,104 @@
+// Generator of the Chebyshev coefficients in engine/include/mantafsi/vortex/GaussianKernel.hpp.
+//
+// The regularised Biot-Savart factor of the Gaussian core (SPEC §3.2) is
+//   A(rho) = q(rho)/rho^3,   q(rho) = erf(rho/sqrt2) - sqrt(2/pi) rho exp(-rho^2/2).
+// It is approximated in two pieces, each a Chebyshev interpolant computed here in long double
+// (libm erfl/expl and the positive power series of A, which has no cancellation):
+//   rho <= 2.5 : A itself as a series in x = rho^2 on [0, 6.25];
+//   rho >= 2.5 : W(rho)/rho with W = exp(rho^2/2) erfc(rho/sqrt2) + sqrt(2/pi) rho, as a series in
+//                u = 1/rho on [1/9, 1/2.5], so that A = u^3 - exp(-rho^2/2) u^2 P(u).
+// Run it to reproduce (and re-check) the tables and their maximum relative errors.
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <vector>
+
+namespace {
+
+using LD = long double;
+constexpr LD kPi = 3.141592653589793238462643383279502884L;
+
+// A(rho) = sqrt(2/pi) exp(-rho^2/2) * sum_n rho^{2n} / (3*5*...*(2n+3)): all terms positive.
+LD aSeries(LD rho) {
+    const LD x = rho * rho;
+    LD term = 1.0L / 3.0L;
+    LD sum = term;
+    for (int n = 1; n < 400 && term > 1e-30L * sum; ++n) {
+        term *= x / (2 * n + 3);
+        sum += term;
+    }
+    return std::sqrt(2.0L / kPi) * std::exp(-x / 2) * sum;
+}
+
+LD aExact(LD rho) {
+    if (rho < 2) {
+        return aSeries(rho);
+    }
+    const LD q = std::erf(rho / std::sqrt(2.0L)) - std::sqrt(2.0L / kPi) * rho * std::exp(-rho * rho / 2);
+    return q / (rho * rho * rho);
+}
+
+LD wExact(LD rho) {
+    return std::exp(rho * rho / 2) * std::erfc(rho / std::sqrt(2.0L)) + std::sqrt(2.0L / kPi) * rho;
+}
+
+std::vector<LD> chebyshev(const std::function<LD(LD)>& f, LD a, LD b, int n) {
+    std::vector<LD> c(n, 0.0L);
+    for (int j = 0; j < n; ++j) {
+        const LD th = kPi * (j + 0.5L) / n;
+        const LD v = f(a + (b - a) * (std::cos(th) + 1) / 2);
+        for (int k = 0; k < n; ++k) {
+            c[k] += 2.0L / n * v * std::cos(k * th);
+        }
+    }
+    c[0] /= 2;
+    return c;
+}
+
+double clenshaw(const std::vector<LD>& c, int degree, double t) {
+    double b1 = 0.0;
+    double b2 = 0.0;
+    for (int k = degree; k >= 1; --k) {
+        const double b0 = static_cast<double>(c[k]) + 2 * t * b1 - b2;
+        b2 = b1;
+        b1 = b0;
+    }
+    return static_cast<double>(c[0]) + t * b1 - b2;
+}
+
+}  // namespace
+
+int main() {
+    constexpr int kSmallDegree = 15;
+    constexpr int kLargeDegree = 14;
+    const LD rhoC = 2.5L;
+    const LD rhoMax = 9.0L;
+    const LD xb = rhoC * rhoC;
+    const auto small = chebyshev([](LD x) { return aExact(std::sqrt(x)); }, 0.0L, xb, 96);
+    const LD ua = 1 / rhoMax;
+    const LD ub = 1 / rhoC;
+    const auto large = chebyshev([](LD u) { return wExact(1 / u) * u; }, ua, ub, 96);
+    double errSmall = 0.0;
+    double errLarge = 0.0;
+    for (int i = 0; i <= 20000; ++i) {
+        const LD x = xb * i / 20000;
+        const double t = static_cast<double>((2 * x - xb) / xb);
+        errSmall = std::fmax(errSmall, static_cast<double>(std::fabs(clenshaw(small, kSmallDegree, t) -
+                                                                     aExact(std::sqrt(x))) /
+                                                           aExact(std::sqrt(x))));
+        const LD r = rhoC + (rhoMax - rhoC) * i / 20000;
+        const double tu = static_cast<double>((2 / r - (ua + ub)) / (ub - ua));
+        const LD w = clenshaw(large, kLargeDegree, tu) * r;
+        errLarge = std::fmax(errLarge, static_cast<double>(std::exp(-r * r / 2) * std::fabs(w - wExact(r)) /
+                                                           (aExact(r) * r * r * r)));
+    }
+    std::printf("small (x = rho^2 in [0, %.4Lg]), degree %d, max rel err %.3g\n", xb, kSmallDegree, errSmall);
+    for (int k = 0; k <= kSmallDegree; ++k) {
+        std::printf("    %.20Le,\n", small[k]);
+    }
+    std::printf("large (u = 1/rho in [1/9, 1/2.5]), degree %d, max rel err of A %.3g\n", kLargeDegree, errLarge);
+    for (int k = 0; k <= kLargeDegree; ++k) {
+        std::printf("    %.20Le,\n", large[k]);
+    }
+    return 0;
+}

@@ -1,0 +1,644 @@
+#include "mantafsi/vortex/FastSummation.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <utility>
+
+#include "P2PKernel.hpp"
+#include "mantafsi/core/Error.hpp"
+
+// Dual-tree Cartesian FMM for the vector potential psi(x) = sum_j alpha_j / (4 pi |x - x_j|), whose
+// curl is the singular Biot-Savart velocity and whose Hessian gives the velocity gradient.
+//   P2M:  M_b  = (-1)^|b| sum_j alpha_j y_j^b / b!            (y_j = x_j - z_B, sign folded in)
+//   M2M:  M_b' = sum_{g<=b} M_g d^{b-g}/(b-g)!                 (d = z_child - z_parent)
+//   M2L:  L_g  = sum_{|b| <= p-|g|} M_b D^{g+b} G(z_A - z_B)    (Taylor expansion of G about R)
+//   L2L:  L_g' = sum_{d>=g} L_d w^{d-g}/(d-g)!                  (w = z_child - z_parent)
+//   L2P:  d^k psi / dx^k = sum_{d>=k} L_d w^{d-k}/(d-k)!        (|k| = 1 for u, 2 for grad u)
+// Derivatives of G = 1/(4 pi r) by the recurrence
+//   |n| r^2 D^n = -(2|n|-1) sum_i n_i R_i D^{n-e_i} - (|n|-1) sum_i n_i (n_i-1) D^{n-2e_i}.
+// Cells interact by expansion only when they satisfy the opening criterion and are farther apart
+// than the near-field radius times the largest core in the source cell (so the singular kernel is
+// accurate to the regularisation tolerance there).
+
+namespace mantafsi::vortex {
+
+namespace {
+
+constexpr int kMaxOrder = 12;
+
+int coefficientCount(int p) { return (p + 1) * (p + 2) * (p + 3) / 6; }
+
+/// Multi-index tables of one expansion order, graded ordering (all indices of total degree n
+/// before those of degree n + 1), so that {|b| <= m} is the prefix [0, coefficientCount(m)).
+struct Tables {
+    int p = 0;
+    int nc = 0;
+    std::vector<std::array<int, 3>> index;       // k -> (a, b, c)
+    std::vector<int> lookup;                     // (a, b, c) -> k, -1 when |.| > p
+    std::vector<int> degree;                     // |n|
+    std::vector<std::array<int, 3>> minusOne;    // idx(n - e_i) or -1
+    std::vector<std::array<int, 3>> minusTwo;    // idx(n - 2 e_i) or -1
+    std::vector<int> monoParent;                 // idx(n - e_axis) for the monomial recursion
+    std::vector<int> monoAxis;                   // axis used
+    std::vector<std::vector<int>> m2lAdd;        // [g][b] -> idx(g + b), |b| <= p - |g|
+    struct Shift {
+        int hi, lo, diff;  // idx(d), idx(g), idx(d - g) with g <= d
+    };
+    std::vector<Shift> shift;                    // all g <= d, |d| <= p
+    std::vector<Shift> firstDeriv;               // g = e_i (lo = i), d >= e_i
+    std::vector<Shift> secondDeriv;              // g = e_i + e_j, lo = 0..5 (xx, xy, xz, yy, yz, zz)
+
+    int at(int a, int b, int c) const {
+        if (a < 0 || b < 0 || c < 0 || a + b + c > p) {
+            return -1;
+        }
+        return lookup[(a * (p + 1) + b) * (p + 1) + c];
+    }
+
+    explicit Tables(int order) : p(order), nc(coefficientCount(order)) {
+        lookup.assign((p + 1) * (p + 1) * (p + 1), -1);
+        for (int n = 0; n <= p; ++n) {
+            for (int a = n; a >= 0; --a) {
+                for (int b = n - a; b >= 0; --b) {
+                    const int c = n - a - b;
+                    lookup[(a * (p + 1) + b) * (p + 1) + c] = static_cast<int>(index.size());
+                    index.push_back({a, b, c});
+                    degree.push_back(n);
+                }
+            }
+        }
+        minusOne.resize(nc);
+        minusTwo.resize(nc);
+        monoParent.assign(nc, -1);
+        monoAxis.assign(nc, -1);
+        for (int k = 0; k < nc; ++k) {
+            const auto n = index[k];
+            for (int i = 0; i < 3; ++i) {
+                auto m1 = n;
+                m1[i] -= 1;
+                auto m2 = n;
+                m2[i] -= 2;
+                minusOne[k][i] = at(m1[0], m1[1], m1[2]);
+                minusTwo[k][i] = at(m2[0], m2[1], m2[2]);
+                if (monoParent[k] < 0 && minusOne[k][i] >= 0) {
+                    monoParent[k] = minusOne[k][i];
+                    monoAxis[k] = i;
+                }
+            }
+        }
+        m2lAdd.resize(nc);
+        for (int g = 0; g < nc; ++g) {
+            const int mb = coefficientCount(p - degree[g]);
+            for (int b = 0; b < mb; ++b) {
+                m2lAdd[g].push_back(at(index[g][0] + index[b][0], index[g][1] + index[b][1], index[g][2] + index[b][2]));
+            }
+        }
+        const std::array<std::array<int, 3>, 6> pairs = {{{2, 0, 0}, {1, 1, 0}, {1, 0, 1}, {0, 2, 0}, {0, 1, 1}, {0, 0, 2}}};
+        for (int d = 0; d < nc; ++d) {
+            for (int g = 0; g < nc; ++g) {
+                const auto& D = index[d];
+                const auto& G = index[g];
+                if (G[0] <= D[0] && G[1] <= D[1] && G[2] <= D[2]) {
+                    shift.push_back({d, g, at(D[0] - G[0], D[1] - G[1], D[2] - G[2])});
+                }
+            }
+            for (int i = 0; i < 3; ++i) {
+                auto m = index[d];
+                m[i] -= 1;
+                const int k = at(m[0], m[1], m[2]);
+                if (k >= 0) {
+                    firstDeriv.push_back({d, i, k});
+                }
+            }
+            for (int q = 0; q < 6; ++q) {
+                const auto& D = index[d];
+                const int k = at(D[0] - pairs[q][0], D[1] - pairs[q][1], D[2] - pairs[q][2]);
+                if (k >= 0) {
+                    secondDeriv.push_back({d, q, k});
+                }
+            }
+        }
+    }
+
+    /// out[k] = w^n / n! for all |n| <= p.
+    void monomials(Real wx, Real wy, Real wz, Real* out) const {
+        const Real w[3] = {wx, wy, wz};
+        out[0] = 1.0;
+        for (int k = 1; k < nc; ++k) {
+            const int i = monoAxis[k];
+            out[k] = out[monoParent[k]] * w[i] / index[k][i];
+        }
+    }
+
+    /// out[k] = D^n [1/(4 pi |R|)] for all |n| <= p.
+    void derivatives(Real rx, Real ry, Real rz, Real* out) const {
+        const Real r[3] = {rx, ry, rz};
+        const Real r2 = rx * rx + ry * ry + rz * rz;
+        const Real inv2 = 1.0 / r2;
+        out[0] = kernel::kInv4Pi / std::sqrt(r2);
+        for (int k = 1; k < nc; ++k) {
+            const int n = degree[k];
+            Real s = 0.0;
+            for (int i = 0; i < 3; ++i) {
+                const int ni = index[k][i];
+                if (ni >= 1) {
+                    s -= (2 * n - 1) * ni * r[i] * out[minusOne[k][i]];
+                }
+                if (ni >= 2) {
+                    s -= (n - 1) * ni * (ni - 1) * out[minusTwo[k][i]];
+                }
+            }
+            out[k] = s * inv2 / n;
+        }
+    }
+};
+
+const Tables& tablesFor(int p) {
+    static const std::array<Tables, kMaxOrder + 1> all = [] {
+        return [&]<std::size_t... I>(std::index_sequence<I...>) {
+            return std::array<Tables, kMaxOrder + 1>{Tables(static_cast<int>(I))...};
+        }(std::make_index_sequence<kMaxOrder + 1>{});
+    }();
+    return all[p];
+}
+
+struct Cell {
+    Real c[3] = {0, 0, 0};  // expansion centre (centre of the tight bounding box)
+    Real radius = 0;        // max distance of a point from c
+    Real epsMax = 0;        // largest core in the cell (0 for plain targets)
+    std::size_t begin = 0, end = 0;
+    int child[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
+    int childCount = 0;
+    int level = 0;
+    bool leaf() const { return childCount == 0; }
+};
+
+/// Adaptive octree over points (x, y, z) with optional cores; `order` maps sorted -> original.
+struct Tree {
+    std::vector<std::size_t> order;
+    std::vector<Cell> cells;
+    std::vector<int> leaves;
+    std::vector<std::vector<int>> levels;
+    std::vector<Real> x, y, z;  // sorted coordinates
+
+    void build(const Real* px, const Real* py, const Real* pz, const Real* eps, std::size_t n, int leafSize) {
+        order.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            order[i] = i;
+        }
+        cells.clear();
+        leaves.clear();
+        levels.clear();
+        Real lo[3] = {1e300, 1e300, 1e300};
+        Real hi[3] = {-1e300, -1e300, -1e300};
+        for (std::size_t i = 0; i < n; ++i) {
+            const Real p[3] = {px[i], py[i], pz[i]};
+            for (int d = 0; d < 3; ++d) {
+                lo[d] = std::min(lo[d], p[d]);
+                hi[d] = std::max(hi[d], p[d]);
+            }
+        }
+        Real half = 0.0;
+        Real mid[3];
+        for (int d = 0; d < 3; ++d) {
+            half = std::max(half, 0.5 * (hi[d] - lo[d]));
+            mid[d] = 0.5 * (hi[d] + lo[d]);
+        }
+        half = half * (1.0 + 1e-12) + 1e-300;
+        struct Work {
+            int cell;
+            Real mid[3];
+            Real half;
+        };
+        std::vector<Work> stack;
+        cells.push_back({});
+        cells[0].begin = 0;
+        cells[0].end = n;
+        stack.push_back({0, {mid[0], mid[1], mid[2]}, half});
+        constexpr int kMaxLevel = 40;
+        while (!stack.empty()) {
+            const Work w = stack.back();
+            stack.pop_back();
+            const std::size_t b = cells[w.cell].begin;
+            const std::size_t e = cells[w.cell].end;
+            if (e - b <= static_cast<std::size_t>(leafSize) || cells[w.cell].level >= kMaxLevel) {
+                continue;
+            }
+            // Counting sort of [b, e) by octant.
+            std::size_t count[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+            std::vector<unsigned char> oct(e - b);
+            for (std::size_t k = b; k < e; ++k) {
+                const std::size_t i = order[k];
+                const int o = (px[i] > w.mid[0] ? 1 : 0) | (py[i] > w.mid[1] ? 2 : 0) | (pz[i] > w.mid[2] ? 4 : 0);
+                oct[k - b] = static_cast<unsigned char>(o);
+                ++count[o];
+            }
+            std::size_t start[8];
+            std::size_t acc = b;
+            for (int o = 0; o < 8; ++o) {
+                start[o] = acc;
+                acc += count[o];
+            }
+            std::vector<std::size_t> tmp(e - b);
+            std::size_t pos[8];
+            std::copy(start, start + 8, pos);
+            for (std::size_t k = b; k < e; ++k) {
+                tmp[pos[oct[k - b]]++ - b] = order[k];
+            }
+            std::copy(tmp.begin(), tmp.end(), order.begin() + static_cast<std::ptrdiff_t>(b));
+            const Real h = 0.5 * w.half;
+            for (int o = 0; o < 8; ++o) {
+                if (count[o] == 0) {
+                    continue;
+                }
+                Cell c;
+                c.begin = start[o];
+                c.end = start[o] + count[o];
+                c.level = cells[w.cell].level + 1;
+                const int id = static_cast<int>(cells.size());
+                cells[w.cell].child[cells[w.cell].childCount++] = id;
+                cells.push_back(c);
+                stack.push_back({id,
+                                 {w.mid[0] + ((o & 1) ? h : -h), w.mid[1] + ((o & 2) ? h : -h), w.mid[2] + ((o & 4) ? h : -h)},
+                                 h});
+            }
+        }
+        x.resize(n);
+        y.resize(n);
+        z.resize(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            x[k] = px[order[k]];
+            y[k] = py[order[k]];
+            z[k] = pz[order[k]];
+        }
+        for (std::size_t id = 0; id < cells.size(); ++id) {
+            Cell& c = cells[id];
+            Real l[3] = {1e300, 1e300, 1e300};
+            Real u[3] = {-1e300, -1e300, -1e300};
+            Real em = 0.0;
+            for (std::size_t k = c.begin; k < c.end; ++k) {
+                l[0] = std::min(l[0], x[k]);
+                u[0] = std::max(u[0], x[k]);
+                l[1] = std::min(l[1], y[k]);
+                u[1] = std::max(u[1], y[k]);
+                l[2] = std::min(l[2], z[k]);
+                u[2] = std::max(u[2], z[k]);
+                if (eps) {
+                    em = std::max(em, eps[order[k]]);
+                }
+            }
+            for (int d = 0; d < 3; ++d) {
+                c.c[d] = 0.5 * (l[d] + u[d]);
+            }
+            Real r2 = 0.0;
+            for (std::size_t k = c.begin; k < c.end; ++k) {
+                const Real dx = x[k] - c.c[0];
+                const Real dy = y[k] - c.c[1];
+                const Real dz = z[k] - c.c[2];
+                r2 = std::max(r2, dx * dx + dy * dy + dz * dz);
+            }
+            c.radius = std::sqrt(r2);
+            c.epsMax = em;
+            if (c.leaf()) {
+                leaves.push_back(static_cast<int>(id));
+            }
+            if (static_cast<int>(levels.size()) <= c.level) {
+                levels.resize(c.level + 1);
+            }
+            levels[c.level].push_back(static_cast<int>(id));
+        }
+    }
+};
+
+/// Compressed lists: for target cell a, entries [start[a], start[a+1]) of item.
+struct Lists {
+    std::vector<std::size_t> start;
+    std::vector<int> item;
+    void fromPairs(std::vector<std::pair<int, int>>& pairs, std::size_t cells) {
+        start.assign(cells + 1, 0);
+        for (const auto& pr : pairs) {
+            ++start[pr.first + 1];
+        }
+        for (std::size_t a = 0; a < cells; ++a) {
+            start[a + 1] += start[a];
+        }
+        item.resize(pairs.size());
+        std::vector<std::size_t> pos(start.begin(), start.end() - 1);
+        for (const auto& pr : pairs) {
+            item[pos[pr.first]++] = pr.second;
+        }
+    }
+};
+
+}  // namespace
+
+FastSummation::FastSummation(const FastSummationOptions& options) : options_(options) {
+    MANTAFSI_ASSERT(options.order >= 2 && options.order <= kMaxOrder, "order = " << options.order << " outside [2, 12]");
+    MANTAFSI_ASSERT(options.theta > 0.0 && options.theta < 1.0, "theta = " << options.theta << " outside (0, 1)");
+    MANTAFSI_ASSERT(options.leafSize >= 1, "leafSize = " << options.leafSize);
+    MANTAFSI_ASSERT(options.regularisationTolerance > 0.0 && options.regularisationTolerance < 1.0,
+                    "regularisationTolerance = " << options.regularisationTolerance);
+}
+
+Real FastSummation::nearFieldRadius(Real tolerance) {
+    // 1 - q(rho) = erfc(rho/sqrt2) + sqrt(2/pi) rho exp(-rho^2/2), decreasing in rho: bisection.
+    auto excess = [](Real rho) {
+        return std::erfc(rho / std::sqrt(2.0)) + kernel::kSqrt2OverPi * rho * std::exp(-0.5 * rho * rho);
+    };
+    Real lo = 0.0;
+    Real hi = 40.0;
+    for (int it = 0; it < 100; ++it) {
+        const Real mid = 0.5 * (lo + hi);
+        (excess(mid) > tolerance ? lo : hi) = mid;
+    }
+    return hi;
+}
+
+void FastSummation::evaluate(const SourcesView& sources, const PointsView& targets, const FieldRequest& request,
+                             FieldSamples& out) {
+    run(sources, targets, request, out, nullptr, 0.0, nullptr, nullptr, nullptr);
+}
+
+void FastSummation::evaluateSelf(const ParticleSet& particles, const FieldRequest& request, FieldSamples& out,
+                                 Real nu, std::vector<Real>* dax, std::vector<Real>* day, std::vector<Real>* daz) {
+    run(particles.sources(), particles.points(), request, out, &particles, nu, dax, day, daz);
+}
+
+void FastSummation::run(const SourcesView& src, const PointsView& tgt, const FieldRequest& request,
+                        FieldSamples& out, const ParticleSet* self, Real nu, std::vector<Real>* dax,
+                        std::vector<Real>* day, std::vector<Real>* daz) {
+    MANTAFSI_ASSERT(out.size() == tgt.count || tgt.count == 0, "out.size() = " << out.size() << ", targets = " << tgt.count);
+    const bool pse = self != nullptr && nu > 0.0;
+    MANTAFSI_ASSERT(!pse || (dax && day && daz), "PSE requested without output arrays");
+    stats_ = {};
+    stats_.nearFieldRadius = nearFieldRadius(options_.regularisationTolerance);
+    if (src.count == 0 || tgt.count == 0) {
+        return;
+    }
+    const double pairs = static_cast<double>(src.count) * static_cast<double>(tgt.count);
+    if (pairs < options_.directBelowPairs) {
+        addDirect(src, tgt, request, out);
+        if (pse) {
+            addPseDirect(*self, nu, *dax, *day, *daz);
+        }
+        stats_.nearPairs = pairs;
+        return;
+    }
+    stats_.usedFast = true;
+    const Tables& T = tablesFor(options_.order);
+    const int nc = T.nc;
+    const bool far = request.velocity || request.gradient;
+
+    Tree sTree;
+    sTree.build(src.x, src.y, src.z, src.eps, src.count, options_.leafSize);
+    Tree tOwn;
+    if (!self) {
+        tOwn.build(tgt.x, tgt.y, tgt.z, nullptr, tgt.count, options_.leafSize);
+    }
+    const Tree& tTree = self ? sTree : tOwn;
+    stats_.sourceCells = sTree.cells.size();
+    stats_.targetCells = tTree.cells.size();
+
+    detail::PreparedSources ps;
+    ps.assign(src, sTree.order.data());
+    std::vector<Real> sortedVolume;
+    if (pse) {
+        sortedVolume.resize(src.count);
+        for (std::size_t k = 0; k < src.count; ++k) {
+            sortedVolume[k] = self->volume()[sTree.order[k]];
+        }
+    }
+
+    // Dual-tree traversal (serial; its cost is small against the interactions).
+    const Real rhoCut = stats_.nearFieldRadius;
+    const Real theta = options_.theta;
+    std::vector<std::pair<int, int>> m2lPairs;
+    std::vector<std::pair<int, int>> p2pPairs;
+    std::vector<std::pair<int, int>> stack;
+    stack.emplace_back(0, 0);
+    while (!stack.empty()) {
+        const auto [a, b] = stack.back();
+        stack.pop_back();
+        const Cell& A = tTree.cells[a];
+        const Cell& B = sTree.cells[b];
+        const Real dx = A.c[0] - B.c[0];
+        const Real dy = A.c[1] - B.c[1];
+        const Real dz = A.c[2] - B.c[2];
+        const Real d = std::sqrt(dx * dx + dy * dy + dz * dz);
+        const Real gap = d - A.radius - B.radius;
+        const Real core = std::max(B.epsMax, A.epsMax);
+        if (A.radius + B.radius < theta * d && gap > rhoCut * core) {
+            if (far) {
+                m2lPairs.emplace_back(a, b);
+            }
+            continue;
+        }
+        if (A.leaf() && B.leaf()) {
+            p2pPairs.emplace_back(a, b);
+            continue;
+        }
+        const bool splitA = B.leaf() || (!A.leaf() && A.radius >= B.radius);
+        if (splitA) {
+            for (int k = 0; k < A.childCount; ++k) {
+                stack.emplace_back(A.child[k], b);
+            }
+        } else {
+            for (int k = 0; k < B.childCount; ++k) {
+                stack.emplace_back(a, B.child[k]);
+            }
+        }
+    }
+    stats_.m2lCount = m2lPairs.size();
+    Lists m2l;
+    m2l.fromPairs(m2lPairs, tTree.cells.size());
+    Lists p2p;
+    p2p.fromPairs(p2pPairs, tTree.cells.size());
+
+    std::vector<Real> localExp;
+    std::vector<char> hasLocal(tTree.cells.size(), 0);
+    if (far && !m2lPairs.empty()) {
+        // Upward pass: signed multipoles (3 components x nc) of every source cell.
+        std::vector<Real> multi(sTree.cells.size() * 3 * nc, 0.0);
+        for (int lev = static_cast<int>(sTree.levels.size()) - 1; lev >= 0; --lev) {
+            const auto& ids = sTree.levels[lev];
+            const auto nl = static_cast<std::ptrdiff_t>(ids.size());
+#pragma omp parallel
+            {
+                std::vector<Real> mono(nc);
+#pragma omp for schedule(dynamic, 16)
+                for (std::ptrdiff_t q = 0; q < nl; ++q) {
+                    const Cell& C = sTree.cells[ids[q]];
+                    Real* M = &multi[static_cast<std::size_t>(ids[q]) * 3 * nc];
+                    if (C.leaf()) {
+                        for (std::size_t k = C.begin; k < C.end; ++k) {
+                            T.monomials(ps.x[k] - C.c[0], ps.y[k] - C.c[1], ps.z[k] - C.c[2], mono.data());
+                            for (int m = 0; m < nc; ++m) {
+                                const Real s = (T.degree[m] & 1) ? -mono[m] : mono[m];
+                                M[m] += s * ps.ax[k];
+                                M[nc + m] += s * ps.ay[k];
+                                M[2 * nc + m] += s * ps.az[k];
+                            }
+                        }
+                    } else {
+                        for (int ch = 0; ch < C.childCount; ++ch) {
+                            const Cell& K = sTree.cells[C.child[ch]];
+                            const Real* MK = &multi[static_cast<std::size_t>(C.child[ch]) * 3 * nc];
+                            // Signed moments shift with -d: (-1)^|b| (y + d)^b/b! = sum (-1)^|g| y^g/g! (-d)^{b-g}/(b-g)!
+                            T.monomials(C.c[0] - K.c[0], C.c[1] - K.c[1], C.c[2] - K.c[2], mono.data());
+                            for (const auto& s : T.shift) {
+                                const Real f = mono[s.diff];
+                                M[s.hi] += MK[s.lo] * f;
+                                M[nc + s.hi] += MK[nc + s.lo] * f;
+                                M[2 * nc + s.hi] += MK[2 * nc + s.lo] * f;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // Multipole-to-local, parallel over target cells (each writes only its own expansion).
+        localExp.assign(tTree.cells.size() * 3 * nc, 0.0);
+        const auto ntc = static_cast<std::ptrdiff_t>(tTree.cells.size());
+#pragma omp parallel
+        {
+            std::vector<Real> D(nc);
+#pragma omp for schedule(dynamic, 4)
+            for (std::ptrdiff_t a = 0; a < ntc; ++a) {
+                if (m2l.start[a] == m2l.start[a + 1]) {
+                    continue;
+                }
+                hasLocal[a] = 1;
+                const Cell& A = tTree.cells[a];
+                Real* L = &localExp[static_cast<std::size_t>(a) * 3 * nc];
+                for (std::size_t q = m2l.start[a]; q < m2l.start[a + 1]; ++q) {
+                    const int b = m2l.item[q];
+                    const Cell& B = sTree.cells[b];
+                    const Real* M = &multi[static_cast<std::size_t>(b) * 3 * nc];
+                    T.derivatives(A.c[0] - B.c[0], A.c[1] - B.c[1], A.c[2] - B.c[2], D.data());
+                    for (int g = 0; g < nc; ++g) {
+                        const auto& add = T.m2lAdd[g];
+                        const int nb = static_cast<int>(add.size());
+                        Real s0 = 0.0, s1 = 0.0, s2 = 0.0;
+#pragma omp simd reduction(+ : s0, s1, s2)
+                        for (int k = 0; k < nb; ++k) {
+                            const Real dv = D[add[k]];
+                            s0 += M[k] * dv;
+                            s1 += M[nc + k] * dv;
+                            s2 += M[2 * nc + k] * dv;
+                        }
+                        L[g] += s0;
+                        L[nc + g] += s1;
+                        L[2 * nc + g] += s2;
+                    }
+                }
+            }
+        }
+        // Downward pass: local-to-local from parents to children.
+        for (std::size_t lev = 0; lev < tTree.levels.size(); ++lev) {
+            const auto& ids = tTree.levels[lev];
+            const auto nl = static_cast<std::ptrdiff_t>(ids.size());
+#pragma omp parallel
+            {
+                std::vector<Real> mono(nc);
+#pragma omp for schedule(dynamic, 16)
+                for (std::ptrdiff_t q = 0; q < nl; ++q) {
+                    const int pid = ids[q];
+                    if (!hasLocal[pid]) {
+                        continue;
+                    }
+                    const Cell& P = tTree.cells[pid];
+                    const Real* LP = &localExp[static_cast<std::size_t>(pid) * 3 * nc];
+                    for (int ch = 0; ch < P.childCount; ++ch) {
+                        const int cid = P.child[ch];
+                        const Cell& K = tTree.cells[cid];
+                        Real* LK = &localExp[static_cast<std::size_t>(cid) * 3 * nc];
+                        T.monomials(K.c[0] - P.c[0], K.c[1] - P.c[1], K.c[2] - P.c[2], mono.data());
+                        for (const auto& s : T.shift) {
+                            const Real f = mono[s.diff];
+                            LK[s.lo] += LP[s.hi] * f;
+                            LK[nc + s.lo] += LP[nc + s.hi] * f;
+                            LK[2 * nc + s.lo] += LP[2 * nc + s.hi] * f;
+                        }
+                        hasLocal[cid] = 1;
+                    }
+                }
+            }
+        }
+    }
+
+    // Leaves: near field with the exact kernel, far field from the local expansion.
+    const auto nLeaves = static_cast<std::ptrdiff_t>(tTree.leaves.size());
+    double nearPairs = 0.0;
+#pragma omp parallel reduction(+ : nearPairs)
+    {
+        std::vector<Real> mono(nc);
+#pragma omp for schedule(dynamic, 4)
+        for (std::ptrdiff_t q = 0; q < nLeaves; ++q) {
+            const int a = tTree.leaves[q];
+            const Cell& A = tTree.cells[a];
+            const Real* L = hasLocal[a] ? &localExp[static_cast<std::size_t>(a) * 3 * nc] : nullptr;
+            for (std::size_t k = A.begin; k < A.end; ++k) {
+                const Real px = tTree.x[k];
+                const Real py = tTree.y[k];
+                const Real pz = tTree.z[k];
+                detail::TargetSums acc;
+                for (std::size_t e = p2p.start[a]; e < p2p.start[a + 1]; ++e) {
+                    const Cell& B = sTree.cells[p2p.item[e]];
+                    detail::p2pRequest(request, ps, B.begin, B.end, px, py, pz, acc);
+                    nearPairs += static_cast<double>(B.end - B.begin);
+                }
+                if (L) {
+                    T.monomials(px - A.c[0], py - A.c[1], pz - A.c[2], mono.data());
+                    Real d1[3][3] = {};  // [component][axis]
+                    for (const auto& s : T.firstDeriv) {
+                        const Real f = mono[s.diff];
+                        d1[0][s.lo] += L[s.hi] * f;
+                        d1[1][s.lo] += L[nc + s.hi] * f;
+                        d1[2][s.lo] += L[2 * nc + s.hi] * f;
+                    }
+                    // u = curl psi
+                    acc.u[0] += d1[2][1] - d1[1][2];
+                    acc.u[1] += d1[0][2] - d1[2][0];
+                    acc.u[2] += d1[1][0] - d1[0][1];
+                    if (request.gradient) {
+                        Real d2[3][6] = {};  // [component][xx, xy, xz, yy, yz, zz]
+                        for (const auto& s : T.secondDeriv) {
+                            const Real f = mono[s.diff];
+                            d2[0][s.lo] += L[s.hi] * f;
+                            d2[1][s.lo] += L[nc + s.hi] * f;
+                            d2[2][s.lo] += L[2 * nc + s.hi] * f;
+                        }
+                        constexpr int kPair[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
+                        for (int l = 0; l < 3; ++l) {
+                            // du_i/dx_l = eps_{ijk} d_l d_j psi_k
+                            acc.g[0 * 3 + l] += d2[2][kPair[l][1]] - d2[1][kPair[l][2]];
+                            acc.g[1 * 3 + l] += d2[0][kPair[l][2]] - d2[2][kPair[l][0]];
+                            acc.g[2 * 3 + l] += d2[1][kPair[l][0]] - d2[0][kPair[l][1]];
+                        }
+                    }
+                }
+                const std::size_t orig = tTree.order[k];
+                detail::store(request, acc, orig, out);
+                if (pse) {
+                    Real dd[3] = {0, 0, 0};
+                    const auto& P = *self;
+                    const std::size_t i = orig;
+                    for (std::size_t e = p2p.start[a]; e < p2p.start[a + 1]; ++e) {
+                        const Cell& B = sTree.cells[p2p.item[e]];
+                        detail::psePair(ps.x.data(), ps.y.data(), ps.z.data(), ps.ax.data(), ps.ay.data(), ps.az.data(),
+                                        ps.eps.data(), sortedVolume.data(), B.begin, B.end, px, py, pz, P.ax()[i],
+                                        P.ay()[i], P.az()[i], P.volume()[i], P.eps()[i], dd);
+                    }
+                    (*dax)[i] += nu * dd[0];
+                    (*day)[i] += nu * dd[1];
+                    (*daz)[i] += nu * dd[2];
+                }
+            }
+        }
+    }
+    stats_.nearPairs = nearPairs;
+}
+
+}  // namespace mantafsi::vortex

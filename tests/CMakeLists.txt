@@ -15,9 +15,16 @@ function(mantafsi_test name)
 endfunction()
 
 # Every folder below unit/, verification/ and integration/ with a CMakeLists.txt is a suite.
+# MANTAFSI_TEST_SUITES (folder names, e.g. "caseio;panel") limits a build to the suites being
+# worked on; empty means all.
+set(MANTAFSI_TEST_SUITES "" CACHE STRING "Test suite folders to build (empty: all)")
 foreach(kind unit verification integration)
     file(GLOB suites LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*)
     foreach(suite ${suites})
+        get_filename_component(suiteName ${suite} NAME)
+        if(MANTAFSI_TEST_SUITES AND NOT suiteName IN_LIST MANTAFSI_TEST_SUITES)
+            continue()
+        endif()
         if(EXISTS ${suite}/CMakeLists.txt)
             add_subdirectory(${suite})
         endif()

@@ -1,0 +1,237 @@
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mantafsi/core/Real.hpp"
+#include "mantafsi/snapshot/Vec3.hpp"
+
+/// The engine's case model: plain structs filled from a validated case document by the one
+/// parser in server/caseio. The engine never sees JSON. SI units, inertial frame of SPEC §2
+/// (x downstream, y spanwise with the right fin at +y, z up) unless a field says otherwise.
+namespace mantafsi::model {
+
+/// A symmetric NACA 4-digit section at a spanwise station.
+struct Section {
+    Real station = 0.0;       ///< Spanwise station y/b (manta: b = semi-span) or y/semiSpan (wing), in [0, 1].
+    Real thickness = 0.12;    ///< Maximum thickness over chord (NACA00tt → tt/100).
+};
+
+/// Surface geometry and its panel mesh.
+struct Geometry {
+    enum class Kind { MantaPlanform, RectangularWing };
+    Kind kind = Kind::MantaPlanform;
+    Real span = 3.2;               ///< Tip-to-tip span S, m (manta). For the wing: 2 × semi-span.
+    Real rootChord = 1.6;          ///< Root chord c, m (manta planform normalisation; wing chord).
+    Real bodyStation = 0.176;      ///< Manta: y/b of the body–fin junction; panels inboard are rigid.
+    std::vector<Section> sections; ///< Thickness stations, ascending in station; linear in between.
+    int chordwisePanels = 15;      ///< N_x panels per surface (upper and lower) along the chord.
+    int spanwisePanels = 40;       ///< N_y panels tip to tip (the half model meshes N_y / 2).
+    bool symmetryPlane = true;     ///< Mesh the half y ≥ 0 and mirror it about y = 0.
+    Real chordwiseClustering = 1.0;///< 1 = cosine spacing toward leading and trailing edge, 0 = uniform.
+};
+
+/// Linear-elastic isotropic material.
+struct Material {
+    std::string name;
+    Real youngsModulus = 0.0; ///< E, Pa (before the case's stiffness factor K_e is applied).
+    Real poissonRatio = 0.3;  ///< ν, dimensionless.
+    Real density = 0.0;       ///< ρ, kg/m³ (ignored by a beam whose mass is given).
+};
+
+/// A structural node: position at t = 0, m, inertial frame (the right half when mirrored).
+struct Node {
+    int id = 0;
+    Vec3 position;
+};
+
+/// A beam (or cable) running through a chain of nodes with one rectangular section.
+struct Beam {
+    enum class Element { CoRotationalBeam, AncfCable };
+    int id = 0;
+    std::vector<int> nodes;       ///< Node ids along the beam, ≥ 2; one element between consecutive nodes.
+    Element element = Element::CoRotationalBeam;
+    Real width = 0.0;             ///< Section width w, m (along the reference vector's normal in-plane axis).
+    Real height = 0.0;            ///< Section height h, m (along the reference vector).
+    std::string material;         ///< Material name.
+    std::optional<Real> mass;     ///< Total mass, kg; when set, the density follows from mass / (w h L).
+    Vec3 referenceVector{0.0, 0.0, 1.0}; ///< Direction of the section's height axis (orthogonalised to the axis).
+};
+
+/// A rectangular ANCF-shell plate (the validation wing).
+struct Plate {
+    Vec3 origin;                  ///< Leading-edge root corner, m.
+    Real chord = 0.1;             ///< Extent along x, m.
+    Real span = 0.3;              ///< Extent along y, m.
+    Real thickness = 0.001;       ///< m.
+    std::string material;
+    int chordwiseElements = 4;
+    int spanwiseElements = 8;
+};
+
+/// Rigid body (the manta's central body).
+struct RigidBody {
+    std::string name = "body";
+    Real mass = 1000.0;                 ///< kg.
+    Vec3 centreOfMass;                  ///< m.
+    Vec3 principalInertia{1.0, 1.0, 1.0};///< kg m², about the centre of mass, body axes = x, y, z at t = 0.
+};
+
+/// A joint between two structural parts. Part names: "ground", a rigid body name, or "node:<id>".
+struct Joint {
+    enum class Type { Clamp, Spherical, Revolute, Weld };
+    Type type = Type::Weld;
+    std::string partA;
+    std::string partB;
+    Vec3 axis{1.0, 0.0, 0.0};           ///< Revolute axis (unit), inertial frame at t = 0.
+};
+
+/// Motor imposing the flapping angle φ(t) of the fin about an axis through a node, relative to the body.
+struct Motor {
+    int node = 1;                       ///< Spar root node id.
+    Vec3 axis{1.0, 0.0, 0.0};           ///< Rotation axis (unit).
+    std::string body = "body";          ///< Rigid body the motor is mounted on.
+};
+
+/// Structural model.
+struct Structure {
+    std::vector<Material> materials;
+    std::vector<Node> nodes;
+    std::vector<Beam> beams;
+    std::vector<Plate> plates;
+    std::vector<RigidBody> rigidBodies;
+    std::vector<Joint> joints;
+    std::optional<Motor> motor;
+    enum class BodyFreedom { Fixed, FreeZ };
+    BodyFreedom bodyFreedom = BodyFreedom::Fixed; ///< Body clamped, or free to translate in z only.
+    Real stiffnessFactor = 1.0;         ///< K_e: multiplies every Young's modulus.
+    Real finMassScale = 1.0;            ///< Multiplies the density (mass) of every flexible element.
+    Real bodyMassScale = 1.0;           ///< Multiplies the rigid bodies' mass and inertia.
+    int interfacePoints = 80;           ///< Structural interface points for the RBF mapping.
+    Real rayleighAlpha = 0.0;           ///< Mass-proportional damping, 1/s.
+    Real rayleighBeta = 0.0;            ///< Stiffness-proportional damping, s.
+    Vec3 gravity{0.0, 0.0, 0.0};        ///< m/s²; off by default (neutral buoyancy).
+};
+
+/// Flapping and heave laws (SPEC §6).
+struct Motion {
+    enum class Startup { Reference, FromRest, None };
+    Real amplitude = 0.5235987755982988;///< φ₀, rad.
+    Real frequency = 0.5;               ///< f, Hz.
+    Real waveform = 0.0;                ///< K_s: < 0 triangle-like, 0 sine, > 0 square-like.
+    Startup startup = Startup::Reference;///< SPEC §6 logistic factor, or a variant from rest, or none.
+    Real heaveAmplitude = 0.0;          ///< a_root, m (validation wing: s = a cos ωt).
+    enum class Kind { Flap, Heave, Static };
+    Kind kind = Kind::Flap;             ///< Flap: motor angle φ(t); Heave: root heave s(t); Static: no motion.
+};
+
+/// Free stream and fluid properties.
+struct Flow {
+    Vec3 freeStream{1.0, 0.0, 0.0};     ///< U∞, m/s.
+    Real density = 1000.0;              ///< ρ, kg/m³.
+    Real kinematicViscosity = 1.0e-6;   ///< ν, m²/s.
+};
+
+/// Vortex-particle wake parameters.
+struct Particles {
+    enum class Stretching { Transposed, Classic };
+    enum class Diffusion { Pse, CoreSpreading, None };
+    Real coreSizeFactor = 1.5;          ///< Core ε as a multiple of the shed row's mean panel edge, dimensionless.
+    Stretching stretching = Stretching::Transposed;
+    Diffusion diffusion = Diffusion::Pse;
+    Real divergenceRelaxation = 0.0;    ///< Pedrizzetti relaxation factor f, 1/s·dt (0 = off).
+    int maxParticles = 200000;          ///< Hard cap: the run fails beyond it.
+    Real strengthFloor = 1.0e-12;       ///< Particles with |α| below this (m³/s) are removed.
+    Vec3 boxMin{-5.0, -10.0, -10.0};    ///< Removal box, m (relative to the body at t = 0).
+    Vec3 boxMax{50.0, 10.0, 10.0};      ///< m.
+    int wakePanelRows = 1;              ///< Doublet-panel rows kept behind the edge before conversion.
+};
+
+/// Fast-summation accuracy controls.
+struct FastSummation {
+    enum class Method { Auto, Direct, Multipole };
+    Method method = Method::Auto;
+    int order = 4;                      ///< Expansion order p.
+    Real openingAngle = 0.5;            ///< θ, multipole acceptance criterion, dimensionless.
+    int leafSize = 64;                  ///< Maximum particles per leaf.
+};
+
+/// Partitioned-coupling controls (SPEC §5).
+struct Coupling {
+    enum class Scheme { Explicit, GaussSeidel, Aitken, IqnIls };
+    enum class OnNonConvergence { Warn, Fail };
+    Scheme scheme = Scheme::Aitken;
+    Real tolerance = 1.0e-4;            ///< ε_FSI on the relative residual ‖r‖ / max(‖d‖, reference length · 1e-3).
+    int maxIterations = 30;
+    Real omega0 = 0.1;                  ///< First-iteration relaxation (Aitken), or the constant factor.
+    Real omegaMax = 1.0;                ///< Cap on |ω|.
+    int iqnReuseSteps = 8;              ///< Past time steps reused by IQN-ILS.
+    Real iqnFilter = 1.0e-8;            ///< QR filter threshold (relative).
+    OnNonConvergence onNonConvergence = OnNonConvergence::Warn;
+};
+
+/// Numerical parameters.
+struct Numerics {
+    Real timeStep = 0.02;               ///< Δt, s.
+    std::optional<Real> endTime;        ///< s; either this or `cycles`.
+    std::optional<Real> cycles;         ///< Number of flapping cycles, end time = cycles / f.
+    Particles particles;
+    FastSummation fastSummation;
+    Coupling coupling;
+    Real hhtAlpha = -0.3;               ///< HHT α in [−1/3, 0].
+    int newtonMaxIterations = 50;
+    Real newtonTolerance = 1.0e-8;      ///< Weighted residual / increment tolerance, dimensionless.
+    int threads = 0;                    ///< Solver threads, 0 = all cores.
+};
+
+/// A point whose displacement history is recorded.
+struct TrackedPoint {
+    std::string name;
+    int node = 0;                       ///< Structural node id.
+};
+
+/// An image to render at every snapshot time.
+struct ImageRequest {
+    std::string name;
+    std::string view = "iso";           ///< side, top, back or iso.
+    std::vector<std::string> layers;    ///< body, particles, q, slice.
+    Real q = 1.0;                       ///< Q-criterion iso-value, 1/s².
+    int width = 1024;
+    int height = 768;
+};
+
+/// What the run writes.
+struct Outputs {
+    std::vector<TrackedPoint> trackedPoints;
+    std::vector<Real> snapshotTimes;    ///< s.
+    std::vector<ImageRequest> images;
+    bool vtk = true;                    ///< Write ParaView files at every snapshot.
+    Real qGridSpacing = 0.0;            ///< m; 0 = chosen from the core size.
+};
+
+/// Number of time steps of size `timeStep` covering `endTime` (the last step may end slightly
+/// past it; ratios within 1e-4 of an integer round to it).
+long stepsFor(Real endTime, Real timeStep);
+
+/// A complete case.
+struct Case {
+    std::string name;
+    std::string description;
+    Geometry geometry;
+    Structure structure;
+    Motion motion;
+    Flow flow;
+    Numerics numerics;
+    Outputs outputs;
+
+    /// Simulated end time, s (from endTime or cycles / f).
+    Real endTime() const;
+    /// Number of time steps, rounded up.
+    long stepCount() const;
+    /// Total panel count 2 N_x N_y (both halves).
+    long panelCount() const { return 2L * geometry.chordwisePanels * geometry.spanwisePanels; }
+};
+
+}  // namespace mantafsi::model

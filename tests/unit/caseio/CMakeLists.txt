@@ -1,0 +1,7 @@
+mantafsi_test(caseio_tests
+    SOURCES ValidationTest.cpp SchemaTest.cpp CaseParserTest.cpp
+    LIBS mantafsi_caseio
+    LABELS unit
+    TIMEOUT 60)
+target_compile_definitions(caseio_tests PRIVATE
+    MANTAFSI_BAD_CASES="${CMAKE_CURRENT_SOURCE_DIR}/bad-cases.json")

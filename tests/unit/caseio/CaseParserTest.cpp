@@ -1,0 +1,95 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "mantafsi/caseio/Presets.hpp"
+#include "mantafsi/caseio/Validation.hpp"
+
+using nlohmann::json;
+
+namespace {
+mantafsi::model::Case load(const char* name) {
+    json normalized;
+    const auto report = mantafsi::caseio::validateCaseText(mantafsi::caseio::findPreset(name)->text, {}, &normalized);
+    EXPECT_TRUE(report.valid());
+    return mantafsi::caseio::toCaseModel(normalized);
+}
+}  // namespace
+
+TEST(CaseParser, MantaBaselineMatchesSpec81) {
+    const auto c = load("manta-baseline");
+    EXPECT_EQ(c.geometry.kind, mantafsi::model::Geometry::Kind::MantaPlanform);
+    EXPECT_EQ(c.panelCount(), 1200);
+    EXPECT_DOUBLE_EQ(c.geometry.span, 3.2);
+    EXPECT_DOUBLE_EQ(c.geometry.rootChord, 1.6);
+    ASSERT_EQ(c.geometry.sections.size(), 3u);
+    EXPECT_DOUBLE_EQ(c.geometry.sections[0].thickness, 0.22);
+    EXPECT_DOUBLE_EQ(c.geometry.sections[2].thickness, 0.08);
+    EXPECT_EQ(c.structure.nodes.size(), 34u);
+    ASSERT_EQ(c.structure.beams.size(), 6u);
+    double finMass = 0.0;
+    for (const auto& b : c.structure.beams) finMass += b.mass.value();
+    // SPEC §8.1 table: 6.442 + 1.137 + 0.152 + 2.187 + 0.135 + 0.054 kg.
+    EXPECT_NEAR(finMass, 10.107, 1e-12);
+    EXPECT_EQ(c.structure.beams[3].nodes.front(), 2);
+    EXPECT_EQ(c.structure.beams[3].nodes.back(), 27);
+    EXPECT_EQ(c.structure.bodyFreedom, mantafsi::model::Structure::BodyFreedom::Fixed);
+    ASSERT_TRUE(c.structure.motor.has_value());
+    EXPECT_EQ(c.structure.motor->node, 1);
+    EXPECT_NEAR(c.motion.amplitude, M_PI / 6.0, 1e-15);
+    EXPECT_DOUBLE_EQ(c.endTime(), 4.0);
+    EXPECT_EQ(c.stepCount(), 160);
+    EXPECT_EQ(c.numerics.coupling.scheme, mantafsi::model::Coupling::Scheme::Aitken);
+    EXPECT_DOUBLE_EQ(c.numerics.coupling.omega0, 0.1);
+    EXPECT_DOUBLE_EQ(c.numerics.hhtAlpha, -0.3);
+    EXPECT_EQ(c.numerics.newtonMaxIterations, 50);
+    EXPECT_EQ(c.structure.interfacePoints, 80);
+    ASSERT_EQ(c.outputs.trackedPoints.size(), 4u);
+    EXPECT_EQ(c.outputs.trackedPoints[3].name, "Tip");
+    EXPECT_EQ(c.outputs.trackedPoints[3].node, 18);
+}
+
+TEST(CaseParser, SparFollowsTheLeadingEdgeOfSpec81) {
+    const auto c = load("manta-baseline");
+    const double b = c.geometry.span / 2.0;
+    for (int k = 0; k < 18; ++k) {
+        const auto& p = c.structure.nodes[static_cast<std::size_t>(k)].position;
+        const double y = p.y / b;
+        EXPECT_NEAR(y, 0.176 + k * (1.0 - 0.176) / 17.0, 1e-6);
+        const double xLE = 0.332543 * y * y + 0.329804 * y + 0.085654;
+        EXPECT_NEAR(p.x, c.geometry.rootChord * xLE, 2e-6);
+    }
+}
+
+TEST(CaseParser, FreeCaseFreesTheBodyInZ) {
+    EXPECT_EQ(load("manta-free").structure.bodyFreedom, mantafsi::model::Structure::BodyFreedom::FreeZ);
+}
+
+TEST(CaseParser, HeathcoteWingIsAHeavingPlate) {
+    const auto c = load("heathcote-wing");
+    EXPECT_EQ(c.geometry.kind, mantafsi::model::Geometry::Kind::RectangularWing);
+    EXPECT_EQ(c.motion.kind, mantafsi::model::Motion::Kind::Heave);
+    EXPECT_DOUBLE_EQ(c.motion.heaveAmplitude, 0.0175);
+    ASSERT_EQ(c.structure.plates.size(), 1u);
+    EXPECT_DOUBLE_EQ(c.structure.materials[0].youngsModulus, 70e9);
+    EXPECT_FALSE(c.structure.motor.has_value());
+    // SPEC §8.3: reduced frequency k = pi f c / U = 1.82 and Strouhal 2 f a / U = 0.20.
+    EXPECT_NEAR(M_PI * c.motion.frequency * c.geometry.rootChord / c.flow.freeStream.x, 1.82, 0.005);
+    EXPECT_NEAR(2.0 * c.motion.frequency * c.motion.heaveAmplitude / c.flow.freeStream.x, 0.20, 0.005);
+    EXPECT_EQ(c.stepCount(), 160);
+}
+
+TEST(CaseParser, StaticGridStudyHasTheInclinedFreeStream) {
+    const auto c = load("manta-static-grid");
+    EXPECT_EQ(c.motion.kind, mantafsi::model::Motion::Kind::Static);
+    EXPECT_DOUBLE_EQ(c.flow.freeStream.z, 0.2);
+}
+
+TEST(CaseParser, CostEstimateGrowsWithTheMesh) {
+    auto small = load("smoke");
+    auto large = small;
+    large.geometry.chordwisePanels *= 4;
+    large.geometry.spanwisePanels *= 4;
+    EXPECT_GT(mantafsi::caseio::estimateCost(large).coreSeconds, 10.0 * mantafsi::caseio::estimateCost(small).coreSeconds);
+}

@@ -1,0 +1,102 @@
+#!/usr/bin/env bash
+# mantafsi developer entry point. Run from the repository root:
+#   ./dev.sh run     install missing packages, build the release preset, start mantafsi
+#   ./dev.sh test    install missing packages, build, run every test suite, print a summary
+#   ./dev.sh bench   build and run the benchmarks (bench/), not part of the tests
+#   ./dev.sh setup [STAGES]   only install the missing Debian packages (default: build,runtime,test)
+# Settings (environment): MANTAFSI_PRESET (release), MANTAFSI_JOBS (nproc), MANTAFSI_DATA_DIR (./var).
+set -euo pipefail
+
+cd "$(dirname "${BASH_SOURCE[0]}")"
+ROOT=$(pwd)
+PRESET=${MANTAFSI_PRESET:-release}
+JOBS=${MANTAFSI_JOBS:-$(nproc 2>/dev/null || echo 2)}
+DATA_DIR=${MANTAFSI_DATA_DIR:-$ROOT/var}
+BUILD_DIR=$ROOT/build/$PRESET
+
+log() { printf '[dev.sh] %s\n' "$*" >&2; }
+
+# Packages of deps/debian-packages.txt whose stages intersect $1, one per line.
+packages_for() {
+    local want=$1
+    grep -vE '^\s*(#|$)' "$ROOT/deps/debian-packages.txt" | while read -r name stages; do
+        IFS=, read -ra list <<<"$stages"
+        for s in "${list[@]}"; do
+            if [[ ",$want," == *",$s,"* ]]; then echo "$name"; break; fi
+        done
+    done
+}
+
+setup() {
+    local stages=${1:-build,runtime,test}
+    local missing=()
+    for p in $(packages_for "$stages"); do
+        if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+            missing+=("$p")
+        fi
+    done
+    if ((${#missing[@]} == 0)); then
+        log "all Debian packages present"
+        return
+    fi
+    log "installing ${#missing[@]} missing Debian packages: ${missing[*]}"
+    local sudo=()
+    if [[ $(id -u) -ne 0 ]]; then sudo=(sudo); fi
+    "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+    "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+build() {
+    log "configuring preset '$PRESET' in $BUILD_DIR"
+    cmake --preset "$PRESET" >/dev/null
+    log "building with $JOBS jobs"
+    cmake --build --preset "$PRESET" -j "$JOBS" "$@"
+}
+
+cmd_run() {
+    setup build,runtime
+    build --target mantafsi
+    mkdir -p "$DATA_DIR"
+    log "running the smoke preset with the CLI into $DATA_DIR/runs/smoke"
+    exec "$BUILD_DIR/server/mantafsi" run preset:smoke --out "$DATA_DIR/runs/smoke" "$@"
+}
+
+cmd_test() {
+    setup build,runtime,test
+    build
+    log "running the test suites (ctest, $JOBS in parallel)"
+    local rc=0
+    ctest --preset "$PRESET" -j "$JOBS" --output-junit "$BUILD_DIR/ctest-junit.xml" || rc=$?
+    summarise "$BUILD_DIR/ctest-junit.xml"
+    return "$rc"
+}
+
+# Prints "N passed, N failed, N skipped" from ctest's JUnit file.
+summarise() {
+    local junit=$1
+    [[ -f $junit ]] || { log "no test report at $junit"; return; }
+    local total failures skipped
+    total=$(grep -o 'tests="[0-9]*"' "$junit" | head -n1 | grep -o '[0-9]*')
+    failures=$(grep -o 'failures="[0-9]*"' "$junit" | head -n1 | grep -o '[0-9]*')
+    skipped=$(grep -o 'skipped="[0-9]*"' "$junit" | head -n1 | grep -o '[0-9]*')
+    total=${total:-0}; failures=${failures:-0}; skipped=${skipped:-0}
+    echo "$((total - failures - skipped)) passed, $failures failed, $skipped skipped"
+}
+
+cmd_bench() {
+    setup build,runtime
+    build
+    local dir="$BUILD_DIR/bench"
+    for exe in $(find "$dir" -maxdepth 3 -type f -executable -name '*bench*' | sort); do
+        log "running $exe"
+        "$exe" --benchmark_min_time=0.2 "$@"
+    done
+}
+
+case ${1:-} in
+    run) shift; cmd_run "$@" ;;
+    test) shift; cmd_test "$@" ;;
+    bench) shift; cmd_bench "$@" ;;
+    setup) shift; setup "${1:-build,runtime,test}" ;;
+    *) sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
+esac

@@ -1,0 +1,190 @@
+#pragma once
+// Forward-mode automatic differentiation and small templated 3-vector / quaternion algebra
+// used by the element and constraint kernels. A kernel is written once as a template on the
+// scalar; evaluating it with Dual<Dual<double,N>,N> gives the value, the exact gradient and the
+// exact (manifold) tangent matrix in one pass, so no hand-derived Jacobian can drift from the
+// residual it linearises. Private to the structure module.
+
+#include <array>
+#include <cmath>
+
+namespace mantafsi::structure::ad {
+
+/// A number with N directional derivatives: v + sum_i d[i] eps_i.
+template <class T, int N>
+struct Dual {
+    T v{};
+    std::array<T, N> d{};
+    Dual() = default;
+    Dual(double c) : v(c) {}  // NOLINT(google-explicit-constructor): constants mix freely
+    Dual(const T& value, const std::array<T, N>& deriv) : v(value), d(deriv) {}
+};
+
+template <class T>
+struct IsDual : std::false_type {};
+template <class T, int N>
+struct IsDual<Dual<T, N>> : std::true_type {};
+
+/// Plain value of a (possibly nested) dual number.
+inline double value(double x) { return x; }
+template <class T, int N>
+double value(const Dual<T, N>& x) { return value(x.v); }
+
+template <class T, int N>
+Dual<T, N> operator+(const Dual<T, N>& a, const Dual<T, N>& b) {
+    Dual<T, N> r;
+    r.v = a.v + b.v;
+    for (int i = 0; i < N; ++i) r.d[i] = a.d[i] + b.d[i];
+    return r;
+}
+template <class T, int N>
+Dual<T, N> operator-(const Dual<T, N>& a, const Dual<T, N>& b) {
+    Dual<T, N> r;
+    r.v = a.v - b.v;
+    for (int i = 0; i < N; ++i) r.d[i] = a.d[i] - b.d[i];
+    return r;
+}
+template <class T, int N>
+Dual<T, N> operator-(const Dual<T, N>& a) {
+    Dual<T, N> r;
+    r.v = -a.v;
+    for (int i = 0; i < N; ++i) r.d[i] = -a.d[i];
+    return r;
+}
+template <class T, int N>
+Dual<T, N> operator*(const Dual<T, N>& a, const Dual<T, N>& b) {
+    Dual<T, N> r;
+    r.v = a.v * b.v;
+    for (int i = 0; i < N; ++i) r.d[i] = a.d[i] * b.v + a.v * b.d[i];
+    return r;
+}
+template <class T, int N>
+Dual<T, N> operator*(const Dual<T, N>& a, double s) {
+    Dual<T, N> r;
+    r.v = a.v * s;
+    for (int i = 0; i < N; ++i) r.d[i] = a.d[i] * s;
+    return r;
+}
+template <class T, int N>
+Dual<T, N> operator*(double s, const Dual<T, N>& a) { return a * s; }
+template <class T, int N>
+Dual<T, N> operator+(const Dual<T, N>& a, double s) { Dual<T, N> r = a; r.v = r.v + s; return r; }
+template <class T, int N>
+Dual<T, N> operator+(double s, const Dual<T, N>& a) { return a + s; }
+template <class T, int N>
+Dual<T, N> operator-(const Dual<T, N>& a, double s) { Dual<T, N> r = a; r.v = r.v - s; return r; }
+template <class T, int N>
+Dual<T, N> operator-(double s, const Dual<T, N>& a) { return -(a - s); }
+template <class T, int N>
+Dual<T, N> inverse(const Dual<T, N>& a) {
+    Dual<T, N> r;
+    r.v = 1.0 / a.v;
+    const T s = -(r.v * r.v);
+    for (int i = 0; i < N; ++i) r.d[i] = a.d[i] * s;
+    return r;
+}
+inline double inverse(double a) { return 1.0 / a; }
+template <class T, int N>
+Dual<T, N> operator/(const Dual<T, N>& a, const Dual<T, N>& b) { return a * inverse(b); }
+template <class T, int N>
+Dual<T, N> operator/(const Dual<T, N>& a, double s) { return a * (1.0 / s); }
+template <class T, int N>
+Dual<T, N> operator/(double s, const Dual<T, N>& a) { return s * inverse(a); }
+template <class T, int N>
+Dual<T, N>& operator+=(Dual<T, N>& a, const Dual<T, N>& b) { return a = a + b; }
+template <class T, int N>
+Dual<T, N>& operator-=(Dual<T, N>& a, const Dual<T, N>& b) { return a = a - b; }
+
+using std::atan2;
+using std::sqrt;
+
+template <class T, int N>
+Dual<T, N> sqrt(const Dual<T, N>& a) {
+    Dual<T, N> r;
+    r.v = sqrt(a.v);
+    const T s = 0.5 / r.v;
+    for (int i = 0; i < N; ++i) r.d[i] = a.d[i] * s;
+    return r;
+}
+/// atan2(y, x); d = (x dy - y dx) / (x^2 + y^2).
+template <class T, int N>
+Dual<T, N> atan2(const Dual<T, N>& y, const Dual<T, N>& x) {
+    Dual<T, N> r;
+    r.v = atan2(y.v, x.v);
+    const T inv = 1.0 / (x.v * x.v + y.v * y.v);
+    for (int i = 0; i < N; ++i) r.d[i] = (x.v * y.d[i] - y.v * x.d[i]) * inv;
+    return r;
+}
+
+/// Templated 3-vector.
+template <class T>
+struct V3 {
+    T x{}, y{}, z{};
+    T& operator[](int i) { return i == 0 ? x : (i == 1 ? y : z); }
+    const T& operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
+};
+template <class T>
+V3<T> operator+(const V3<T>& a, const V3<T>& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+template <class T>
+V3<T> operator-(const V3<T>& a, const V3<T>& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+template <class T, class S>
+V3<T> operator*(const V3<T>& a, const S& s) { return {a.x * s, a.y * s, a.z * s}; }
+template <class T, class S>
+V3<T> operator*(const S& s, const V3<T>& a) { return {a.x * s, a.y * s, a.z * s}; }
+template <class T>
+T dot(const V3<T>& a, const V3<T>& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+template <class T>
+V3<T> cross(const V3<T>& a, const V3<T>& b) {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+/// Mixed product with a constant vector (no promotion needed).
+template <class T>
+V3<T> lift(const std::array<double, 3>& c) { return {T(c[0]), T(c[1]), T(c[2])}; }
+
+/// Templated quaternion w + (x, y, z); rotation of v is q v q*.
+template <class T>
+struct Q4 {
+    T w{}, x{}, y{}, z{};
+};
+template <class T>
+Q4<T> mul(const Q4<T>& a, const Q4<T>& b) {
+    return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
+            a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+            a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+            a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+}
+template <class T>
+Q4<T> conj(const Q4<T>& a) { return {a.w, -a.x, -a.y, -a.z}; }
+template <class T>
+V3<T> vecPart(const Q4<T>& a) { return {a.x, a.y, a.z}; }
+/// R(q) v for a unit quaternion: v + 2 w (u x v) + 2 u x (u x v).
+template <class T>
+V3<T> rotate(const Q4<T>& q, const V3<T>& v) {
+    const V3<T> u{q.x, q.y, q.z};
+    const V3<T> t = cross(u, v) * 2.0;
+    return v + t * q.w + cross(u, t);
+}
+/// R(q)^T v.
+template <class T>
+V3<T> rotateInv(const Q4<T>& q, const V3<T>& v) { return rotate(conj(q), v); }
+
+/// Rotation vector of the rotation matrix with columns c0, c1, c2 (angle < pi), via the quaternion
+/// w = sqrt(1 + tr)/2, u = vee(R - R^T) / (4w), theta = 2 atan2(|u|, w) u / |u|; the small-|u|
+/// branch uses the series 2 atan(s/w)/s = (2/w)(1 - s^2/(3 w^2)) so derivatives stay finite at 0.
+template <class T>
+V3<T> logMatrix(const V3<T>& c0, const V3<T>& c1, const V3<T>& c2) {
+    const T tr = c0.x + c1.y + c2.z;
+    const T w = 0.5 * sqrt(1.0 + tr);
+    const T inv4w = 1.0 / (4.0 * w);
+    const V3<T> u{(c1.z - c2.y) * inv4w, (c2.x - c0.z) * inv4w, (c0.y - c1.x) * inv4w};
+    const T s2 = dot(u, u);
+    if (value(s2) < 1e-14) {
+        const T f = (2.0 / w) * (1.0 - s2 / (3.0 * w * w));
+        return u * f;
+    }
+    const T s = sqrt(s2);
+    const T f = 2.0 * atan2(s, w) / s;
+    return u * f;
+}
+
+}  // namespace mantafsi::structure::ad

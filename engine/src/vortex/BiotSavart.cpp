@@ -43,7 +43,7 @@ void addDirect(const SourcesView& sources, const PointsView& targets, const Fiel
     detail::PreparedSources s;
     s.assign(sources);
     const auto nt = static_cast<std::ptrdiff_t>(targets.count);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nt * static_cast<std::ptrdiff_t>(sources.count) > 20000)
     for (std::ptrdiff_t i = 0; i < nt; ++i) {
         detail::TargetSums acc;
         detail::p2pRequest(request, s, 0, s.x.size(), targets.x[i], targets.y[i], targets.z[i], acc);
@@ -54,7 +54,7 @@ void addDirect(const SourcesView& sources, const PointsView& targets, const Fiel
 void addPseDirect(const ParticleSet& p, Real nu, std::vector<Real>& dax, std::vector<Real>& day,
                   std::vector<Real>& daz) {
     const auto n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 150)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
         Real d[3] = {0, 0, 0};
         detail::psePair(p.x().data(), p.y().data(), p.z().data(), p.ax().data(), p.ay().data(), p.az().data(),

@@ -387,6 +387,26 @@ void FastSummation::run(const SourcesView& src, const PointsView& tgt, const Fie
         return;
     }
     stats_.usedFast = true;
+    // Sampled error check: remember the samples' prior values, compare the fast increment with the
+    // direct sum at the end.
+    std::vector<std::size_t> sample;
+    FieldSamples before;
+    const FieldRequest sampleReq{request.velocity, request.gradient, false};
+    if (options_.errorSampleCount > 0 && (request.velocity || request.gradient)) {
+        const std::size_t m = std::min(options_.errorSampleCount, tgt.count);
+        before.reset(m, sampleReq);
+        for (std::size_t q = 0; q < m; ++q) {
+            sample.push_back(q * tgt.count / m);
+        }
+        for (std::size_t q = 0; q < m; ++q) {
+            for (int c = 0; c < 3 && request.velocity; ++c) {
+                before.velocity[c][q] = out.velocity[c][sample[q]];
+            }
+            for (int c = 0; c < 9 && request.gradient; ++c) {
+                before.gradient[c][q] = out.gradient[c][sample[q]];
+            }
+        }
+    }
     const Tables& T = tablesFor(options_.order);
     const int nc = T.nc;
     const bool far = request.velocity || request.gradient;
@@ -639,6 +659,43 @@ void FastSummation::run(const SourcesView& src, const PointsView& tgt, const Fie
         }
     }
     stats_.nearPairs = nearPairs;
+    if (!sample.empty()) {
+        const std::size_t m = sample.size();
+        std::vector<Real> sx(m), sy(m), sz(m);
+        for (std::size_t q = 0; q < m; ++q) {
+            sx[q] = tgt.x[sample[q]];
+            sy[q] = tgt.y[sample[q]];
+            sz[q] = tgt.z[sample[q]];
+        }
+        FieldSamples ref;
+        ref.reset(m, sampleReq);
+        addDirect(src, {sx.data(), sy.data(), sz.data(), m}, sampleReq, ref);
+        FieldSamples got;
+        got.reset(m, sampleReq);
+        std::vector<const std::vector<Real>*> a, b;
+        for (int c = 0; c < 3 && request.velocity; ++c) {
+            for (std::size_t q = 0; q < m; ++q) {
+                got.velocity[c][q] = out.velocity[c][sample[q]] - before.velocity[c][q];
+            }
+            a.push_back(&got.velocity[c]);
+            b.push_back(&ref.velocity[c]);
+        }
+        if (request.velocity) {
+            stats_.sampledVelocityError = relativeRms(a, b);
+        }
+        a.clear();
+        b.clear();
+        for (int c = 0; c < 9 && request.gradient; ++c) {
+            for (std::size_t q = 0; q < m; ++q) {
+                got.gradient[c][q] = out.gradient[c][sample[q]] - before.gradient[c][q];
+            }
+            a.push_back(&got.gradient[c]);
+            b.push_back(&ref.gradient[c]);
+        }
+        if (request.gradient) {
+            stats_.sampledGradientError = relativeRms(a, b);
+        }
+    }
 }
 
 }  // namespace mantafsi::vortex

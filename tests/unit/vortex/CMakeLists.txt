@@ -1,5 +1,5 @@
 mantafsi_test(vortex_unit_tests
-    SOURCES GaussianKernelTest.cpp ParticleSetTest.cpp FastSummationTest.cpp
+    SOURCES GaussianKernelTest.cpp ParticleSetTest.cpp FastSummationTest.cpp VortexSolverTest.cpp
     LIBS mantafsi_vortex
     LABELS unit
     TIMEOUT 90)

@@ -1,0 +1,107 @@
+#pragma once
+
+#include <cstddef>
+#include <functional>
+
+#include "mantafsi/core/Real.hpp"
+#include "mantafsi/snapshot/Vec3.hpp"
+#include "mantafsi/vortex/BiotSavart.hpp"
+#include "mantafsi/vortex/FastSummation.hpp"
+#include "mantafsi/vortex/ParticleSet.hpp"
+
+namespace mantafsi::vortex {
+
+/// How vortex stretching dalpha/dt is computed from the velocity gradient G_ij = du_i/dx_j.
+enum class StretchingScheme {
+    Transposed,  ///< dalpha_j/dt = alpha_i G_ij (conserves sum alpha exactly; default).
+    Classic,     ///< dalpha_i/dt = G_ij alpha_j = (alpha . grad) u.
+    None,        ///< No stretching (2D-like tests, pure diffusion).
+};
+
+/// Options of the vortex-particle wake (a case sets them; units SI).
+struct VortexSolverOptions {
+    StretchingScheme stretching = StretchingScheme::Transposed;  ///< Stretching scheme.
+    bool convection = true;         ///< Move particles with the local velocity (off only in tests).
+    Real viscosity = 0.0;           ///< Kinematic viscosity nu [m^2/s]; > 0 enables PSE diffusion.
+    Real relaxationFactor = 0.0;    ///< Pedrizzetti divergence relaxation rate f [1/s]; 0 disables.
+    bool removeOutsideBox = false;  ///< Remove particles outside [boxMin, boxMax] after each step.
+    Vec3 boxMin{};                  ///< Lower corner of the kept box [m], inertial frame.
+    Vec3 boxMax{};                  ///< Upper corner of the kept box [m], inertial frame.
+    Real strengthFloor = 0.0;       ///< Remove particles with |alpha| below this [m^3/s] after each step.
+    std::size_t particleCap = 5'000'000;  ///< Hard cap: exceeding it throws ParticleCapExceeded.
+    FastSummationOptions fast{};    ///< Fast-summation accuracy (direct sum below break-even).
+};
+
+/// External velocity (free stream, panel-induced, ...) at the particle positions. Called with the
+/// stage time t [s] and the points (inertial frame, [m]); `out` arrives sized to points.count with
+/// velocity [m/s] and gradient du_i/dx_j [1/s] (index 3 i + j) zeroed; the callback writes (or adds)
+/// its contribution there. It must not keep the pointers.
+using ExternalVelocity = std::function<void(Real t, const PointsView& points, FieldSamples& out)>;
+
+/// What the particle wake looks like after the last step (SPEC §3.3).
+struct VortexDiagnostics {
+    std::size_t count = 0;                  ///< Number of particles.
+    long step = 0;                          ///< Steps taken.
+    Vec3 totalVorticity{};                  ///< sum alpha [m^3/s].
+    Vec3 linearImpulse{};                   ///< 1/2 sum x x alpha [m^4/s] (per unit density).
+    std::size_t removedOutsideBoxLastStep = 0;  ///< Removed by the box in the last step.
+    std::size_t removedWeakLastStep = 0;    ///< Removed by the strength floor in the last step.
+    std::size_t removedOutsideBoxTotal = 0; ///< Removed by the box since construction.
+    std::size_t removedWeakTotal = 0;       ///< Removed by the strength floor since construction.
+    bool usedFastSummation = false;         ///< Whether the last evaluation used the FMM.
+    Real sampledVelocityError = -1.0;       ///< FMM sampled relative RMS velocity error (-1: not sampled).
+    Real sampledGradientError = -1.0;       ///< FMM sampled relative RMS gradient error (-1: not sampled).
+};
+
+/// The vortex-particle wake: particles, their induced field, and their time integration by the
+/// low-storage third-order Runge-Kutta scheme of Williamson (1980): dx/dt = u (particles +
+/// external), dalpha/dt = stretching + PSE diffusion; then optional Pedrizzetti relaxation
+/// alpha <- (1 - f dt) alpha + f dt |alpha| omega/|omega| and removal. Not thread-safe.
+class VortexSolver {
+public:
+    /// A solver with no particles.
+    explicit VortexSolver(const VortexSolverOptions& options = {});
+
+    /// Append a particle (position [m], strength [m^3/s], core eps [m], volume [m^3], 0 = eps^3).
+    /// Throws NumericalError(ParticleCapExceeded) when the cap would be exceeded.
+    void addParticle(const Vec3& position, const Vec3& strength, Real eps, Real volume = 0.0);
+    /// Append all particles of a set (same cap check, all or nothing).
+    void addParticles(const ParticleSet& more);
+
+    /// The particles (read-only).
+    const ParticleSet& particles() const { return particles_; }
+    /// The particles (mutable, e.g. to set them up in bulk; the cap is checked at the next step).
+    ParticleSet& particles() { return particles_; }
+    /// Options in use.
+    const VortexSolverOptions& options() const { return options_; }
+
+    /// Fields induced by the particles alone at arbitrary targets (panel collocation points, grid
+    /// points for the Q-criterion): `out` is reset to targets.count and filled.
+    void evaluate(const PointsView& targets, const FieldRequest& request, FieldSamples& out);
+
+    /// Advance the particles from t to t + dt [s] with the external velocity (may be empty).
+    /// Throws NumericalError(NonFinite) when a state becomes NaN/inf and
+    /// NumericalError(ParticleCapExceeded) when the set is over the cap.
+    void step(Real t, Real dt, const ExternalVelocity& external = {});
+
+    /// Diagnostics of the current state.
+    VortexDiagnostics diagnostics() const;
+
+private:
+    void rates(Real t, const ExternalVelocity& external);
+    void relax(Real dt);
+    void removeParticles();
+    void checkCap(std::size_t wanted) const;
+
+    VortexSolverOptions options_;
+    ParticleSet particles_;
+    FastSummation fast_;
+    FieldSamples field_;
+    FieldSamples externalField_;
+    std::vector<Real> dx_[3], da_[3];  // rates
+    std::vector<Real> qx_[3], qa_[3];  // low-storage RK registers
+    long step_ = 0;
+    std::size_t removedBoxLast_ = 0, removedWeakLast_ = 0, removedBoxTotal_ = 0, removedWeakTotal_ = 0;
+};
+
+}  // namespace mantafsi::vortex

@@ -1,0 +1,197 @@
+#include "mantafsi/vortex/VortexSolver.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "mantafsi/core/Error.hpp"
+
+namespace mantafsi::vortex {
+
+VortexSolver::VortexSolver(const VortexSolverOptions& options) : options_(options), fast_(options.fast) {
+    MANTAFSI_ASSERT(options.viscosity >= 0.0, "viscosity = " << options.viscosity);
+    MANTAFSI_ASSERT(options.relaxationFactor >= 0.0, "relaxationFactor = " << options.relaxationFactor);
+}
+
+void VortexSolver::checkCap(std::size_t wanted) const {
+    if (wanted > options_.particleCap) {
+        throw NumericalError(FailureKind::ParticleCapExceeded,
+                             "vortex particle count " + std::to_string(wanted) + " exceeds the cap of " +
+                                 std::to_string(options_.particleCap) +
+                                 " particles; raise the case's particle cap, shorten the wake box or coarsen the "
+                                 "time step",
+                             step_);
+    }
+}
+
+void VortexSolver::addParticle(const Vec3& position, const Vec3& strength, Real eps, Real volume) {
+    checkCap(particles_.size() + 1);
+    particles_.add(position, strength, eps, volume);
+}
+
+void VortexSolver::addParticles(const ParticleSet& more) {
+    checkCap(particles_.size() + more.size());
+    particles_.reserve(particles_.size() + more.size());
+    for (std::size_t i = 0; i < more.size(); ++i) {
+        particles_.add(more.position(i), more.strength(i), more.eps()[i], more.volume()[i]);
+    }
+}
+
+void VortexSolver::evaluate(const PointsView& targets, const FieldRequest& request, FieldSamples& out) {
+    out.reset(targets.count, request);
+    fast_.evaluate(particles_.sources(), targets, request, out);
+}
+
+void VortexSolver::rates(Real t, const ExternalVelocity& external) {
+    const std::size_t n = particles_.size();
+    const bool stretch = options_.stretching != StretchingScheme::None;
+    const FieldRequest req{true, stretch, false};
+    field_.reset(n, req);
+    for (int c = 0; c < 3; ++c) {
+        dx_[c].assign(n, 0.0);
+        da_[c].assign(n, 0.0);
+    }
+    fast_.evaluateSelf(particles_, req, field_, options_.viscosity, &da_[0], &da_[1], &da_[2]);
+    if (external) {
+        externalField_.reset(n, {true, true, false});
+        external(t, particles_.points(), externalField_);
+        for (int c = 0; c < 3; ++c) {
+            for (std::size_t i = 0; i < n; ++i) {
+                field_.velocity[c][i] += externalField_.velocity[c][i];
+            }
+        }
+        if (stretch) {
+            for (int c = 0; c < 9; ++c) {
+                for (std::size_t i = 0; i < n; ++i) {
+                    field_.gradient[c][i] += externalField_.gradient[c][i];
+                }
+            }
+        }
+    }
+    if (options_.convection) {
+        for (int c = 0; c < 3; ++c) {
+            dx_[c] = field_.velocity[c];
+        }
+    }
+    if (stretch) {
+        const bool transposed = options_.stretching == StretchingScheme::Transposed;
+        const auto& G = field_.gradient;
+        const Real* a[3] = {particles_.ax().data(), particles_.ay().data(), particles_.az().data()};
+        for (std::size_t i = 0; i < n; ++i) {
+            for (int r = 0; r < 3; ++r) {
+                Real s = 0.0;
+                for (int m = 0; m < 3; ++m) {
+                    // transposed: alpha_m G_{m r}; classic: G_{r m} alpha_m
+                    s += a[m][i] * (transposed ? G[3 * m + r][i] : G[3 * r + m][i]);
+                }
+                da_[r][i] += s;
+            }
+        }
+    }
+}
+
+void VortexSolver::step(Real t, Real dt, const ExternalVelocity& external) {
+    checkCap(particles_.size());
+    // Williamson (1980) low-storage RK3: q <- A_k q + dt f(y); y <- y + B_k q, stage times t + c_k dt.
+    constexpr Real kA[3] = {0.0, -5.0 / 9.0, -153.0 / 128.0};
+    constexpr Real kB[3] = {1.0 / 3.0, 15.0 / 16.0, 8.0 / 15.0};
+    constexpr Real kC[3] = {0.0, 1.0 / 3.0, 3.0 / 4.0};
+    const std::size_t n = particles_.size();
+    for (int c = 0; c < 3; ++c) {
+        qx_[c].assign(n, 0.0);
+        qa_[c].assign(n, 0.0);
+    }
+    std::vector<Real>* xs[3] = {&particles_.x(), &particles_.y(), &particles_.z()};
+    std::vector<Real>* as[3] = {&particles_.ax(), &particles_.ay(), &particles_.az()};
+    for (int k = 0; k < 3; ++k) {
+        rates(t + kC[k] * dt, external);
+        for (int c = 0; c < 3; ++c) {
+            Real* x = xs[c]->data();
+            Real* a = as[c]->data();
+            Real* qx = qx_[c].data();
+            Real* qa = qa_[c].data();
+            const Real* fx = dx_[c].data();
+            const Real* fa = da_[c].data();
+            for (std::size_t i = 0; i < n; ++i) {
+                qx[i] = kA[k] * qx[i] + dt * fx[i];
+                qa[i] = kA[k] * qa[i] + dt * fa[i];
+                x[i] += kB[k] * qx[i];
+                a[i] += kB[k] * qa[i];
+            }
+        }
+    }
+    if (options_.relaxationFactor > 0.0) {
+        relax(dt);
+    }
+    ++step_;
+    for (int c = 0; c < 3; ++c) {
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!std::isfinite((*xs[c])[i]) || !std::isfinite((*as[c])[i])) {
+                throw NumericalError(FailureKind::NonFinite,
+                                     "vortex particle " + std::to_string(i) + " has a non-finite position or strength",
+                                     step_);
+            }
+        }
+    }
+    removeParticles();
+}
+
+void VortexSolver::relax(Real dt) {
+    // Pedrizzetti (1992) relaxation: rotate alpha towards the local smoothed vorticity, keeping |alpha|.
+    const std::size_t n = particles_.size();
+    const FieldRequest req{false, false, true};
+    field_.reset(n, req);
+    fast_.evaluateSelf(particles_, req, field_, 0.0, nullptr, nullptr, nullptr);
+    const Real f = std::fmin(options_.relaxationFactor * dt, 1.0);
+    for (std::size_t i = 0; i < n; ++i) {
+        const Vec3 a = particles_.strength(i);
+        const Vec3 w{field_.vorticity[0][i], field_.vorticity[1][i], field_.vorticity[2][i]};
+        const Real wn = norm(w);
+        if (wn > 0.0) {
+            particles_.setStrength(i, (1.0 - f) * a + (f * norm(a) / wn) * w);
+        }
+    }
+}
+
+void VortexSolver::removeParticles() {
+    const std::size_t n = particles_.size();
+    removedBoxLast_ = 0;
+    removedWeakLast_ = 0;
+    if (!options_.removeOutsideBox && options_.strengthFloor <= 0.0) {
+        return;
+    }
+    std::vector<char> keep(n, 1);
+    const Real floor2 = options_.strengthFloor * options_.strengthFloor;
+    for (std::size_t i = 0; i < n; ++i) {
+        const Vec3 p = particles_.position(i);
+        if (options_.removeOutsideBox &&
+            (p.x < options_.boxMin.x || p.y < options_.boxMin.y || p.z < options_.boxMin.z ||
+             p.x > options_.boxMax.x || p.y > options_.boxMax.y || p.z > options_.boxMax.z)) {
+            keep[i] = 0;
+            ++removedBoxLast_;
+        } else if (norm2(particles_.strength(i)) < floor2) {
+            keep[i] = 0;
+            ++removedWeakLast_;
+        }
+    }
+    particles_.keepIf(keep);
+    removedBoxTotal_ += removedBoxLast_;
+    removedWeakTotal_ += removedWeakLast_;
+}
+
+VortexDiagnostics VortexSolver::diagnostics() const {
+    VortexDiagnostics d;
+    d.count = particles_.size();
+    d.step = step_;
+    d.totalVorticity = particles_.totalVorticity();
+    d.linearImpulse = particles_.linearImpulse();
+    d.removedOutsideBoxLastStep = removedBoxLast_;
+    d.removedWeakLastStep = removedWeakLast_;
+    d.removedOutsideBoxTotal = removedBoxTotal_;
+    d.removedWeakTotal = removedWeakTotal_;
+    d.usedFastSummation = fast_.stats().usedFast;
+    d.sampledVelocityError = fast_.stats().sampledVelocityError;
+    d.sampledGradientError = fast_.stats().sampledGradientError;
+    return d;
+}
+
+}  // namespace mantafsi::vortex

@@ -22,11 +22,11 @@ function(mantafsi_engine_module name)
 endfunction()
 
 mantafsi_engine_module(core)
-mantafsi_engine_module(geometry mantafsi_core)
+mantafsi_engine_module(geometry mantafsi_core mantafsi_model)
 mantafsi_engine_module(panel mantafsi_core mantafsi_geometry ${LAPACK_LIBRARIES})
 mantafsi_engine_module(vortex mantafsi_core)
 mantafsi_engine_module(structure mantafsi_core)
-mantafsi_engine_module(model mantafsi_core mantafsi_geometry)
+mantafsi_engine_module(model mantafsi_core)
 mantafsi_engine_module(coupling mantafsi_core mantafsi_geometry mantafsi_panel mantafsi_vortex
                        mantafsi_structure mantafsi_model)
 

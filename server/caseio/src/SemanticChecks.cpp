@@ -45,9 +45,8 @@ private:
         const json& g = doc_["geometry"];
         const int nx = g["mesh"]["chordwise"];
         const int ny = g["mesh"]["spanwise"];
-        const bool symmetric = g["symmetryPlane"];
-        if (symmetric && ny % 2 != 0) {
-            fail("/geometry/mesh/spanwise", "found ", ny, "; with a symmetry plane N_y (tip to tip) must be even, e.g. ",
+        if (ny % 2 != 0) {
+            fail("/geometry/mesh/spanwise", "found ", ny, "; N_y (tip to tip) must be even, the mesh being symmetric about y = 0, e.g. ",
                  ny + 1);
         }
         const long panels = 2L * nx * ny;

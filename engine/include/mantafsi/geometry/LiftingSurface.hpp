@@ -1,0 +1,48 @@
+#pragma once
+
+#include <vector>
+
+#include "mantafsi/geometry/SurfaceMesh.hpp"
+#include "mantafsi/model/Case.hpp"
+
+namespace mantafsi::geometry {
+
+/// A generated wing-like body: its panel mesh plus the parametric coordinates of every node,
+/// which the coupling uses to blend rigid body motion and fin deformation.
+///
+/// Topology: spanwise stations j = 0 … stations−1, chordwise nodes k = 0 … 2 N_x − 1 around
+/// each station, starting at the trailing edge, along the lower surface to the leading edge
+/// (k = N_x) and back along the upper surface; the trailing-edge node is shared. Panel (k, j)
+/// spans nodes k, k+1 (mod 2 N_x) at stations j, j+1 and has index j (2 N_x) + k. The tip
+/// station has zero thickness (upper and lower nodes merged), which closes the body.
+struct LiftingSurface {
+    SurfaceMesh mesh;                    ///< Panels; outward normals; trailing edge filled in.
+    std::vector<double> nodeChordFraction;///< Per node: ξ = (x − x_LE) / c(y), 0 at the leading edge, 1 at the trailing edge.
+    std::vector<double> nodeStation;     ///< Per node: y / b (b = semi-span), −1 … 1.
+    std::vector<double> stationY;        ///< Spanwise position of each station, m.
+    int chordwisePanels = 0;             ///< N_x (per surface).
+    double semiSpan = 0.0;               ///< b, m.
+    double planformArea = 0.0;           ///< Projected area of the whole planform (both halves), m².
+    double span = 0.0;                   ///< S, tip to tip, m.
+    double meanChord = 0.0;              ///< c̄ = planform area / S, m.
+
+    /// Panel index of chordwise panel k at spanwise strip j.
+    int panelIndex(int k, int j) const { return j * 2 * chordwisePanels + k; }
+};
+
+/// Half-thickness of a NACA 4-digit symmetric section with a closed (sharp) trailing edge,
+/// as a fraction of chord, at chord fraction ξ ∈ [0, 1], for thickness ratio t.
+double nacaHalfThickness(double t, double xi);
+
+/// Leading-edge x / c of the SPEC §8.1 manta planform at η = |y| / b.
+double mantaLeadingEdge(double eta);
+/// Trailing-edge x / c of the SPEC §8.1 manta planform at η = |y| / b.
+double mantaTrailingEdge(double eta);
+
+/// Builds the panel mesh of a case's geometry (manta planform or rectangular wing).
+/// Manta stations: a station lies exactly on the body–fin junction; the N_y / 2 half-span
+/// strips are shared between body and fin in proportion to their widths; uniform in y
+/// within each part. Panels inboard of the junction are part 0 (rigid), the rest part 1.
+LiftingSurface buildLiftingSurface(const model::Geometry& g);
+
+}  // namespace mantafsi::geometry

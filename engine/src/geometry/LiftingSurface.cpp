@@ -1,0 +1,162 @@
+#include "mantafsi/geometry/LiftingSurface.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mantafsi/core/Error.hpp"
+
+namespace mantafsi::geometry {
+
+double nacaHalfThickness(double t, double xi) {
+    xi = std::clamp(xi, 0.0, 1.0);
+    // NACA 4-digit thickness law with the closed-trailing-edge coefficient −0.1036
+    // (Abbott & von Doenhoff), so the trailing edge is sharp and the Kutta condition applies.
+    return 5.0 * t *
+           (0.2969 * std::sqrt(xi) - 0.1260 * xi - 0.3516 * xi * xi + 0.2843 * xi * xi * xi -
+            0.1036 * xi * xi * xi * xi);
+}
+
+double mantaLeadingEdge(double eta) {
+    eta = std::abs(eta);
+    return eta < 0.176 ? 3.62023 * eta * eta + 0.23784 * eta : 0.332543 * eta * eta + 0.329804 * eta + 0.085654;
+}
+
+double mantaTrailingEdge(double eta) {
+    eta = std::abs(eta);
+    return eta < 0.176 ? -1.451844 * eta * eta + 0.050979 * eta + 1.0
+                       : 0.696544 * eta * eta - 1.036369 * eta + 1.124825;
+}
+
+namespace {
+
+/// Thickness ratio at station η, linear between the case's sections (constant outside).
+double thicknessAt(const std::vector<model::Section>& sections, double eta) {
+    eta = std::abs(eta);
+    if (sections.size() == 1 || eta <= sections.front().station) return sections.front().thickness;
+    for (std::size_t i = 1; i < sections.size(); ++i) {
+        if (eta <= sections[i].station) {
+            const double w = (eta - sections[i - 1].station) / (sections[i].station - sections[i - 1].station);
+            return (1.0 - w) * sections[i - 1].thickness + w * sections[i].thickness;
+        }
+    }
+    return sections.back().thickness;
+}
+
+/// Chordwise node fractions ξ_0 … ξ_Nx from the leading edge (0) to the trailing edge (1):
+/// cosine clustering blended with uniform spacing by `clustering`.
+std::vector<double> chordFractions(int nx, double clustering) {
+    std::vector<double> xi(static_cast<std::size_t>(nx) + 1);
+    for (int i = 0; i <= nx; ++i) {
+        const double u = static_cast<double>(i) / nx;
+        const double c = 0.5 * (1.0 - std::cos(M_PI * u));
+        xi[static_cast<std::size_t>(i)] = clustering * c + (1.0 - clustering) * u;
+    }
+    return xi;
+}
+
+/// Half-span station positions η_j ∈ [0, 1] for `strips` strips; for the manta, one station on
+/// the body–fin junction with the strips shared in proportion to the two parts' widths.
+std::vector<double> halfStations(int strips, double junction) {
+    std::vector<double> eta;
+    if (junction <= 0.0) {
+        for (int j = 0; j <= strips; ++j) eta.push_back(static_cast<double>(j) / strips);
+        return eta;
+    }
+    const int inner = std::clamp(static_cast<int>(std::lround(junction * strips)), 1, strips - 1);
+    const int outer = strips - inner;
+    for (int j = 0; j <= inner; ++j) eta.push_back(junction * j / inner);
+    for (int j = 1; j <= outer; ++j) eta.push_back(junction + (1.0 - junction) * j / outer);
+    return eta;
+}
+
+}  // namespace
+
+LiftingSurface buildLiftingSurface(const model::Geometry& g) {
+    MANTAFSI_ASSERT(g.chordwisePanels >= 2 && g.spanwisePanels >= 2, "nx=" << g.chordwisePanels << " ny=" << g.spanwisePanels);
+    const bool manta = g.kind == model::Geometry::Kind::MantaPlanform;
+    const double b = 0.5 * g.span;
+    const double c0 = g.rootChord;
+    const int nx = g.chordwisePanels;
+    const int ring = 2 * nx;
+
+    // Stations η (y / b): the half-span, mirrored to the full span without a symmetry plane.
+    const std::vector<double> half = halfStations(g.symmetryPlane ? g.spanwisePanels / 2 : g.spanwisePanels / 2,
+                                                  manta ? g.bodyStation : 0.0);
+    std::vector<double> eta;
+    if (g.symmetryPlane) {
+        eta = half;
+    } else {
+        for (std::size_t j = half.size() - 1; j > 0; --j) eta.push_back(-half[j]);
+        eta.insert(eta.end(), half.begin(), half.end());
+    }
+    const int stations = static_cast<int>(eta.size());
+    const std::vector<double> xiNodes = chordFractions(nx, g.chordwiseClustering);
+
+    LiftingSurface s;
+    s.chordwisePanels = nx;
+    s.semiSpan = b;
+    s.span = g.span;
+    s.mesh.symmetricAboutY0 = g.symmetryPlane;
+
+    // Node index of ring position k at station j; tip stations merge upper onto lower nodes.
+    std::vector<std::vector<int>> index(static_cast<std::size_t>(stations), std::vector<int>(static_cast<std::size_t>(ring)));
+    for (int j = 0; j < stations; ++j) {
+        const double e = eta[static_cast<std::size_t>(j)];
+        const bool tip = std::abs(std::abs(e) - 1.0) < 1e-12;
+        const double xLE = manta ? c0 * mantaLeadingEdge(e) : 0.0;
+        const double chord = manta ? c0 * (mantaTrailingEdge(e) - mantaLeadingEdge(e)) : c0;
+        const double t = tip ? 0.0 : thicknessAt(g.sections, e);
+        s.stationY.push_back(e * b);
+        for (int k = 0; k < ring; ++k) {
+            // k = 0 … nx: lower surface from the trailing edge (ξ = 1) to the leading edge (ξ = 0);
+            // k = nx … 2nx − 1: upper surface back towards the trailing edge.
+            const bool lower = k <= nx;
+            const double xi = lower ? xiNodes[static_cast<std::size_t>(nx - k)] : xiNodes[static_cast<std::size_t>(k - nx)];
+            if (tip && k > nx) {
+                index[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)] =
+                    index[static_cast<std::size_t>(j)][static_cast<std::size_t>(ring - k)];
+                continue;
+            }
+            const double z = (lower ? -1.0 : 1.0) * chord * nacaHalfThickness(t, xi);
+            index[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)] = static_cast<int>(s.mesh.nodes.size());
+            s.mesh.nodes.push_back({xLE + xi * chord, e * b, z});
+            s.nodeChordFraction.push_back(xi);
+            s.nodeStation.push_back(e);
+        }
+    }
+
+    for (int j = 0; j + 1 < stations; ++j) {
+        const double midEta = 0.5 * (std::abs(eta[static_cast<std::size_t>(j)]) + std::abs(eta[static_cast<std::size_t>(j + 1)]));
+        const std::int8_t part = (manta && midEta < g.bodyStation) ? 0 : 1;
+        for (int k = 0; k < ring; ++k) {
+            const int k1 = (k + 1) % ring;
+            const auto& row0 = index[static_cast<std::size_t>(j)];
+            const auto& row1 = index[static_cast<std::size_t>(j + 1)];
+            s.mesh.panels.push_back({row0[static_cast<std::size_t>(k)], row0[static_cast<std::size_t>(k1)],
+                                     row1[static_cast<std::size_t>(k1)], row1[static_cast<std::size_t>(k)]});
+            s.mesh.panelPart.push_back(part);
+        }
+        TrailingEdgeSegment te;
+        te.lowerPanel = s.panelIndex(0, j);
+        te.upperPanel = s.panelIndex(ring - 1, j);
+        te.nodeA = index[static_cast<std::size_t>(j)][0];
+        te.nodeB = index[static_cast<std::size_t>(j + 1)][0];
+        s.mesh.trailingEdge.push_back(te);
+    }
+
+    // Planform area of the whole wing (both halves) by composite Simpson in η.
+    const int n = 2000;
+    double area = 0.0;
+    for (int i = 0; i <= n; ++i) {
+        const double e = static_cast<double>(i) / n;
+        const double chord = manta ? c0 * (mantaTrailingEdge(e) - mantaLeadingEdge(e)) : c0;
+        const double w = (i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+        area += w * chord;
+    }
+    area *= b / (3.0 * n);
+    s.planformArea = 2.0 * area;
+    s.meanChord = s.planformArea / s.span;
+    return s;
+}
+
+}  // namespace mantafsi::geometry

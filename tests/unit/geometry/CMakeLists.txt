@@ -1,0 +1,5 @@
+mantafsi_test(geometry_tests
+    SOURCES LiftingSurfaceTest.cpp
+    LIBS mantafsi_geometry
+    LABELS unit
+    TIMEOUT 60)

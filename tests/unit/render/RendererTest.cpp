@@ -1,0 +1,356 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <thread>
+
+#include "mantafsi/render/Image.hpp"
+#include "mantafsi/render/RenderError.hpp"
+#include "mantafsi/render/Renderer.hpp"
+#include "mantafsi/snapshot/NarrowBandSampler.hpp"
+
+namespace mantafsi::render {
+namespace {
+
+using snapshot::Snapshot;
+
+// A latitude–longitude sphere as panels (quads, triangles at the poles), wound outward.
+snapshot::SurfaceField uvSphere(const Vec3& c, double r, int nLat, int nLon) {
+    snapshot::SurfaceField s;
+    s.nodes.push_back(c + Vec3{0, 0, -r});
+    for (int i = 1; i < nLat; ++i) {
+        const double th = std::numbers::pi * i / nLat;
+        for (int j = 0; j < nLon; ++j) {
+            const double ph = 2.0 * std::numbers::pi * j / nLon;
+            s.nodes.push_back(c + r * Vec3{std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), -std::cos(th)});
+        }
+    }
+    s.nodes.push_back(c + Vec3{0, 0, r});
+    const int top = static_cast<int>(s.nodes.size()) - 1;
+    auto ring = [&](int i, int j) { return 1 + (i - 1) * nLon + (j % nLon); };
+    for (int j = 0; j < nLon; ++j) {
+        s.panels.push_back({0, ring(1, j + 1), ring(1, j), ring(1, j)});
+        for (int i = 1; i + 1 < nLat; ++i) s.panels.push_back({ring(i, j), ring(i, j + 1), ring(i + 1, j + 1), ring(i + 1, j)});
+        s.panels.push_back({ring(nLat - 1, j), ring(nLat - 1, j + 1), top, top});
+    }
+    for (auto& p : s.panels) {
+        Vec3 mid;
+        for (int n : p) mid += 0.25 * s.nodes[n];
+        const Vec3 n = snapshot::SurfaceField::isTriangle(p)
+                           ? cross(s.nodes[p[1]] - s.nodes[p[0]], s.nodes[p[2]] - s.nodes[p[0]])
+                           : cross(s.nodes[p[2]] - s.nodes[p[0]], s.nodes[p[3]] - s.nodes[p[1]]);
+        if (dot(n, mid - c) < 0.0) {
+            std::swap(p[0], p[1]);
+            if (!snapshot::SurfaceField::isTriangle(p)) std::swap(p[2], p[3]);
+        }
+    }
+    for (const auto& p : s.panels) s.cp.push_back(s.nodes[p[0]].z - c.z);
+    return s;
+}
+
+// Pinhole projection written out independently of the renderer: world → pixel coordinates
+// (x from the left edge, y from the top edge, continuous, pixel centres at k + 0.5).
+struct Pinhole {
+    Vec3 eye, r, u, f;
+    double tanHalf, aspect;
+    int w, h;
+    Pinhole(const Camera& c, int width, int height) : eye(c.eye), w(width), h(height) {
+        f = normalized(c.target - c.eye);
+        r = normalized(cross(f, c.up));
+        u = cross(r, f);
+        tanHalf = std::tan(0.5 * c.fovYDegrees * std::numbers::pi / 180.0);
+        aspect = static_cast<double>(width) / height;
+    }
+    std::array<double, 2> pixel(const Vec3& p) const {
+        const Vec3 q = p - eye;
+        const double z = dot(q, f);
+        const double nx = dot(q, r) / (z * tanHalf * aspect);
+        const double ny = dot(q, u) / (z * tanHalf);
+        return {(nx + 1.0) * 0.5 * w, (1.0 - ny) * 0.5 * h};
+    }
+};
+
+struct Box {
+    int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+    bool empty() const { return x1 < 0; }
+};
+
+// Pixels whose colour differs from the background.
+Box silhouette(const Image& img, Rgb bg) {
+    Box b;
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            const std::uint8_t* p = img.pixel(x, y);
+            if (p[0] != bg.r || p[1] != bg.g || p[2] != bg.b) {
+                b.x0 = std::min(b.x0, x), b.y0 = std::min(b.y0, y);
+                b.x1 = std::max(b.x1, x), b.y1 = std::max(b.y1, y);
+            }
+        }
+    return b;
+}
+
+// The pixels whose centres fall inside the projected extent [xmin, xmax] × [ymin, ymax].
+Box expectedBox(const std::vector<std::array<double, 2>>& pts) {
+    double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+    for (const auto& p : pts) {
+        xmin = std::min(xmin, p[0]), xmax = std::max(xmax, p[0]);
+        ymin = std::min(ymin, p[1]), ymax = std::max(ymax, p[1]);
+    }
+    return {static_cast<int>(std::ceil(xmin - 0.5)), static_cast<int>(std::ceil(ymin - 0.5)),
+            static_cast<int>(std::floor(xmax - 0.5)), static_cast<int>(std::floor(ymax - 0.5))};
+}
+
+// The tolerance on silhouette placement.
+constexpr int kPixelTolerance = 2;
+
+void expectBoxNear(const Box& got, const Box& want) {
+    ASSERT_FALSE(got.empty()) << "the image is empty";
+    EXPECT_NEAR(got.x0, want.x0, kPixelTolerance);
+    EXPECT_NEAR(got.x1, want.x1, kPixelTolerance);
+    EXPECT_NEAR(got.y0, want.y0, kPixelTolerance);
+    EXPECT_NEAR(got.y1, want.y1, kPixelTolerance);
+}
+
+const Vec3 kSphereCentre{0.3, -0.2, 0.1};
+constexpr double kSphereRadius = 0.5;
+
+Snapshot sphereSnapshot() {
+    Snapshot s;
+    s.caseName = "sphere test";
+    s.time = 1.25;
+    s.surface = uvSphere(kSphereCentre, kSphereRadius, 24, 48);
+    return s;
+}
+
+Snapshot ringSnapshot(int n, double ringRadius, double core) {
+    Snapshot s;
+    s.caseName = "ring test";
+    for (int i = 0; i < n; ++i) {
+        const double ph = 2.0 * std::numbers::pi * i / n;
+        s.particles.position.push_back({2.0, ringRadius * std::cos(ph), ringRadius * std::sin(ph)});
+        s.particles.alpha.push_back({0.0, -std::sin(ph) * 0.01, std::cos(ph) * 0.01});
+        s.particles.coreRadius.push_back(core);
+        s.particles.vorticityMagnitude.push_back(static_cast<double>(i) / (n - 1));
+    }
+    return s;
+}
+
+TEST(Renderer, SphereSilhouetteLandsOnTheProjectedPixels) {
+    const Snapshot s = sphereSnapshot();
+    RenderOptions o;
+    o.width = 320;
+    o.height = 240;
+    o.layers = kLayerSurface;
+    o.overlay = false;
+    o.camera = Camera{{1.1, -4.0, 1.0}, kSphereCentre + Vec3{0.1, 0.0, -0.05}, {0, 0, 1}, 30.0};
+    for (int ss : {1, 2}) {
+        o.supersample = ss;
+        const Image img = renderSnapshot(s, o);
+        const Pinhole cam(*o.camera, o.width, o.height);
+        std::vector<std::array<double, 2>> pts;
+        for (const Vec3& p : s.surface.nodes) pts.push_back(cam.pixel(p));
+        expectBoxNear(silhouette(img, o.background), expectedBox(pts));
+    }
+}
+
+TEST(Renderer, ParticleRingSilhouetteLandsOnTheProjectedPixels) {
+    const Snapshot s = ringSnapshot(24, 0.8, 0.08);
+    RenderOptions o;
+    o.width = 400;
+    o.height = 300;
+    o.layers = kLayerParticles;
+    o.overlay = false;
+    o.particleScale = 0.5;
+    o.camera = Camera{{6.0, -1.5, 0.7}, {2.0, 0.1, -0.1}, {0, 0, 1}, 35.0};
+    const Image img = renderSnapshot(s, o);
+    const Pinhole cam(*o.camera, o.width, o.height);
+    std::vector<std::array<double, 2>> pts;
+    // Silhouette of each sphere: dense points on it (the drawn sphere is a fine polyhedron).
+    for (std::size_t i = 0; i < s.particles.particleCount(); ++i) {
+        const double r = o.particleScale * s.particles.coreRadius[i];
+        for (int a = 0; a < 40; ++a)
+            for (int b = 0; b < 80; ++b) {
+                const double th = std::numbers::pi * (a + 0.5) / 40, ph = 2.0 * std::numbers::pi * b / 80;
+                pts.push_back(cam.pixel(s.particles.position[i] +
+                                        r * Vec3{std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)}));
+            }
+    }
+    expectBoxNear(silhouette(img, o.background), expectedBox(pts));
+}
+
+TEST(Renderer, ParticleColoursFollowTheColourMap) {
+    // Particle 0 has the lowest |ω| (viridis: violet, blue > red), the last the highest
+    // (viridis: yellow, red > blue). Lighting scales but keeps the hue.
+    Snapshot s = ringSnapshot(2, 0.5, 0.3);
+    RenderOptions o;
+    o.width = 200;
+    o.height = 200;
+    o.layers = kLayerParticles;
+    o.overlay = false;
+    o.colourMax = 1.0;
+    o.camera = Camera{{2.0, 0.0, -6.0}, {2.0, 0.0, 0.0}, {0, 1, 0}, 30.0};
+    const Image img = renderSnapshot(s, o);
+    const Pinhole cam(*o.camera, o.width, o.height);
+    for (std::size_t i = 0; i < 2; ++i) {
+        const auto px = cam.pixel(s.particles.position[i]);
+        const std::uint8_t* p = img.pixel(static_cast<int>(px[0]), static_cast<int>(px[1]));
+        if (i == 0) {
+            EXPECT_GT(p[2], p[0]) << "low value should be violet-blue";
+        } else {
+            EXPECT_GT(p[0], p[2]) << "high value should be yellow";
+            EXPECT_GT(p[1], p[2]);
+        }
+    }
+}
+
+TEST(Renderer, SliceColoursMatchTheColourMapExactly) {
+    // ω = (0, s(x), 0) with s rising linearly from 0 to 1 across the grid; the slice at y = 0
+    // seen face-on must show viridis(s) at every pixel (unlit, texture lookup per pixel).
+    Snapshot s;
+    snapshot::GridField g;
+    g.origin = {0.0, -0.5, 0.0};
+    g.spacing = {0.05, 0.05, 0.05};
+    g.dims = {21, 21, 11};
+    g.q.assign(g.pointCount(), 0.0);
+    g.vorticity.resize(g.pointCount());
+    for (int k = 0; k < g.dims[2]; ++k)
+        for (int j = 0; j < g.dims[1]; ++j)
+            for (int i = 0; i < g.dims[0]; ++i) g.vorticity[g.index(i, j, k)] = {0.0, i / 20.0, 0.0};
+    s.grid = g;
+    RenderOptions o;
+    o.width = 300;
+    o.height = 200;
+    o.layers = kLayerSlice;
+    o.overlay = false;
+    o.supersample = 1;
+    o.colourMax = 1.0;
+    o.slice.normalAxis = 1;
+    o.slice.position = 0.0;
+    o.camera = Camera{{0.5, -3.0, 0.25}, {0.5, 0.0, 0.25}, {0, 0, 1}, 30.0};
+    const Image img = renderSnapshot(s, o);
+    const Pinhole cam(*o.camera, o.width, o.height);
+    int checked = 0;
+    for (double x = 0.02; x < 0.99; x += 0.07) {
+        const auto px = cam.pixel({x, 0.0, 0.25});
+        const int ix = static_cast<int>(px[0]), iy = static_cast<int>(px[1]);
+        // The value at the pixel centre, by inverting the projection along the row.
+        double lo = 0.0, hi = 1.0;
+        for (int it = 0; it < 60; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            (cam.pixel({mid, 0.0, 0.25})[0] < ix + 0.5 ? lo : hi) = mid;
+        }
+        const Rgb want = colourAt(ColourMapKind::Viridis, lo);
+        const std::uint8_t* p = img.pixel(ix, iy);
+        // 256-texel map with linear filtering: within 3 of 255 per channel.
+        EXPECT_NEAR(p[0], want.r, 3) << "x = " << x;
+        EXPECT_NEAR(p[1], want.g, 3) << "x = " << x;
+        EXPECT_NEAR(p[2], want.b, 3) << "x = " << x;
+        ++checked;
+    }
+    EXPECT_GT(checked, 10);
+}
+
+Snapshot combinedSnapshot() {
+    Snapshot s = sphereSnapshot();
+    const Snapshot ring = ringSnapshot(60, 0.6, 0.06);
+    s.particles = ring.particles;
+    // A vortex tube along the ring: rigid rotation about the ring's tangent at rate
+    // Ω(d) = 3·exp(−d²/c²), d the distance to the ring's centre line, so Q = Ω² and the
+    // Q = 1 isosurface is a torus of tube radius c·√ln 3.
+    snapshot::VelocityGradientFn grad = [](std::span<const Vec3> pts, std::span<double> g) {
+        constexpr double kRing = 0.6, kC2 = 0.08 * 0.08;
+        for (std::size_t i = 0; i < pts.size(); ++i) {
+            const double y = pts[i].y, z = pts[i].z, rho = std::max(std::hypot(y, z), 1e-12);
+            const double d2 = (rho - kRing) * (rho - kRing) + (pts[i].x - 2.0) * (pts[i].x - 2.0);
+            const double om = 3.0 * std::exp(-d2 / kC2);
+            const Vec3 t{0.0, -z / rho, y / rho};
+            double* G = &g[9 * i];
+            const double W[9] = {0, -t.z, t.y, t.z, 0, -t.x, -t.y, t.x, 0};
+            for (int k = 0; k < 9; ++k) G[k] = om * W[k];
+        }
+    };
+    s.grid = snapshot::sampleQCriterion(s.particles, grad, {.spacing = 0.02, .bandCores = 4.0});
+    return s;
+}
+
+TEST(Renderer, SameInputsGiveIdenticalBytes) {
+    const Snapshot s = combinedSnapshot();
+    RenderOptions o;
+    o.width = 480;
+    o.height = 360;
+    o.layers = kLayerSurface | kLayerParticles | kLayerQ;
+    o.qIso = 1.0;
+    FrameInfo info;
+    const auto a = encodePng(renderSnapshot(s, o, &info));
+    EXPECT_GT(info.qTriangles, 100u);
+    const auto b = encodePng(renderSnapshot(s, o));
+    EXPECT_EQ(a, b);
+    // A fresh context on another thread draws the same bytes.
+    std::vector<std::uint8_t> c;
+    std::thread t([&] { c = encodePng(renderSnapshot(s, o)); });
+    t.join();
+    EXPECT_EQ(a, c);
+    const auto dir = std::filesystem::temp_directory_path() / "mantafsi-render-test";
+    std::filesystem::create_directories(dir);
+    writePng(decodePng(a), dir / "combined.png");
+    std::printf("combined scene written to %s\n", (dir / "combined.png").c_str());
+}
+
+TEST(Renderer, OverlayShowsHeaderAndOneColourBarPerColouredLayer) {
+    const Snapshot s = combinedSnapshot();
+    RenderOptions o;
+    o.width = 640;
+    o.height = 480;
+    o.layers = kLayerSurface | kLayerParticles | kLayerQ;
+    o.view = ViewPreset::Iso;
+    FrameInfo info;
+    const Image img = renderSnapshot(s, o, &info);
+    ASSERT_EQ(info.bars.size(), 3u);
+    EXPECT_EQ(info.bars[0].title, "Cp [-]");
+    EXPECT_EQ(info.bars[1].title, "|omega| [1/s]");
+    EXPECT_EQ(info.bars[2].title, "omega_x [1/s]");
+    // Header text is drawn in the strip above the scene.
+    int ink = 0;
+    for (int y = 0; y < info.viewportY; ++y)
+        for (int x = 0; x < img.width; ++x) ink += img.pixel(x, y)[0] < 100 ? 1 : 0;
+    EXPECT_GT(ink, 50);
+    for (ViewPreset v : {ViewPreset::Side, ViewPreset::Top, ViewPreset::Back}) {
+        o.view = v;
+        EXPECT_FALSE(silhouette(renderSnapshot(s, o), o.background).empty());
+    }
+}
+
+TEST(Renderer, RejectsBadRequestsWithAReason) {
+    const Snapshot s = sphereSnapshot();
+    RenderOptions o;
+    o.width = 4096;
+    EXPECT_THROW(renderSnapshot(s, o), RenderError);
+    o.width = 100;
+    o.layers = kLayerQ;
+    EXPECT_THROW(renderSnapshot(s, o), RenderError);  // no grid
+    EXPECT_THROW(parseLayers("particles,smoke"), RenderError);
+    EXPECT_EQ(parseLayers("particles, q"), kLayerParticles | kLayerQ);
+}
+
+TEST(Renderer, MirrorsAHalfDomainSnapshot) {
+    Snapshot s = ringSnapshot(12, 0.3, 0.05);
+    for (auto& p : s.particles.position) p.y += 0.6;  // all at y > 0
+    s.symmetricAboutY0 = true;
+    RenderOptions o;
+    o.width = 300;
+    o.height = 200;
+    o.layers = kLayerParticles;
+    o.overlay = false;
+    o.view = ViewPreset::Back;
+    FrameInfo info;
+    const Image img = renderSnapshot(s, o, &info);
+    const Box b = silhouette(img, o.background);
+    // The back view puts y to the right; the mirror image makes the picture symmetric.
+    EXPECT_NEAR(b.x0 + b.x1, img.width - 1, kPixelTolerance);
+}
+
+}  // namespace
+}  // namespace mantafsi::render

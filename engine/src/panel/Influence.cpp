@@ -1,0 +1,196 @@
+#include "mantafsi/panel/Influence.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace mantafsi::panel {
+namespace {
+
+constexpr Real kInv4Pi = 0.25 / std::numbers::pi;
+
+// Relative edge length below which an edge is the collapsed side of a triangle.
+constexpr Real kDegenerateEdge = 1e-12;
+
+int edgeCount(const PanelShape& panel) { return panel.triangle ? 3 : 4; }
+
+// Solid angle of the polygon `q` (3 or 4 corners, fan from corner 0) seen from P.
+Real polygonSolidAngle(const std::array<Vec3, 4>& q, bool triangle, const Vec3& P) {
+    Real omega = triangleSolidAngle(q[0], q[1], q[2], P);
+    if (!triangle) {
+        omega += triangleSolidAngle(q[0], q[2], q[3], P);
+    }
+    return omega;
+}
+
+}  // namespace
+
+Real triangleSolidAngle(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& P) {
+    // van Oosterom & Strackee (1983): tan(Ω/2) = r1·(r2×r3) / (R1R2R3 + (r1·r2)R3 + (r1·r3)R2
+    // + (r2·r3)R1) with r_i = corner − P. Their triple product is negative on the side of the
+    // counter-clockwise normal, hence the minus sign to make Ω positive there.
+    const Vec3 r1 = a - P;
+    const Vec3 r2 = b - P;
+    const Vec3 r3 = c - P;
+    const Real R1 = norm(r1);
+    const Real R2 = norm(r2);
+    const Real R3 = norm(r3);
+    const Real triple = dot(r1, cross(r2, r3));
+    const Real denom = R1 * R2 * R3 + dot(r1, r2) * R3 + dot(r1, r3) * R2 + dot(r2, r3) * R1;
+    // Exactly in the triangle's plane: Ω is 0 outside and ±2π inside depending on the side;
+    // return the two-sided average 0 so a point on a panel gets the mean of both limits.
+    if (triple == 0.0) {
+        return 0.0;
+    }
+    return -2.0 * std::atan2(triple, denom);
+}
+
+PanelShape makePanelShape(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3) {
+    PanelShape s;
+    s.node = {p0, p1, p2, p3};
+    const Vec3 diag = cross(p2 - p0, p3 - p1);
+    s.area = 0.5 * norm(diag);
+    s.normal = normalized(diag);
+    const Real scale = std::max({norm(p1 - p0), norm(p2 - p1), norm(p2 - p0), norm(p3 - p1)});
+    s.triangle = norm(p3 - p2) <= kDegenerateEdge * scale;
+    // Area centroid from the two triangles (p0, p1, p2) and (p0, p2, p3).
+    const Real a1 = 0.5 * norm(cross(p1 - p0, p2 - p0));
+    const Real a2 = s.triangle ? 0.0 : 0.5 * norm(cross(p2 - p0, p3 - p0));
+    const Vec3 c1 = (p0 + p1 + p2) / 3.0;
+    const Vec3 c2 = (p0 + p2 + p3) / 3.0;
+    s.centroid = (a1 + a2) > 0.0 ? (c1 * a1 + c2 * a2) / (a1 + a2) : (p0 + p1 + p2 + p3) / 4.0;
+    s.diameter = 0.0;
+    for (int i = 0; i < 4; ++i) {
+        for (int j = i + 1; j < 4; ++j) {
+            s.diameter = std::max(s.diameter, norm(s.node[i] - s.node[j]));
+        }
+        s.projected[i] = s.node[i] - s.normal * dot(s.node[i] - s.centroid, s.normal);
+    }
+    return s;
+}
+
+Real doubletPotential(const PanelShape& panel, const Vec3& P, Real farFieldRatio) {
+    const Vec3 r = P - panel.centroid;
+    const Real d2 = norm2(r);
+    if (d2 > farFieldRatio * farFieldRatio * panel.diameter * panel.diameter) {
+        // Point doublet of moment A n: φ = A n·r / (4π r³).
+        const Real d = std::sqrt(d2);
+        return kInv4Pi * panel.area * dot(panel.normal, r) / (d2 * d);
+    }
+    return kInv4Pi * polygonSolidAngle(panel.node, panel.triangle, P);
+}
+
+void panelPotentials(const PanelShape& panel, const Vec3& P, Real farFieldRatio, Real& sourcePhi,
+                     Real& doubletPhi) {
+    const Vec3 r = P - panel.centroid;
+    const Real d2 = norm2(r);
+    if (d2 > farFieldRatio * farFieldRatio * panel.diameter * panel.diameter) {
+        // Point source φ = −A / (4π r) and point doublet φ = A n·r / (4π r³).
+        const Real d = std::sqrt(d2);
+        sourcePhi = -kInv4Pi * panel.area / d;
+        doubletPhi = kInv4Pi * panel.area * dot(panel.normal, r) / (d2 * d);
+        return;
+    }
+    doubletPhi = kInv4Pi * polygonSolidAngle(panel.node, panel.triangle, P);
+
+    // Hess–Smith source potential of the planar (projected) polygon:
+    // ∫ dS/r = Σ_e h_e ln((r_i + r_j + d_e)/(r_i + r_j − d_e)) − z Ω, where h_e is the in-plane
+    // distance from P's projection to edge e (positive inside) and Ω the signed solid angle.
+    const Vec3& n = panel.normal;
+    const Real z = dot(r, n);
+    const Real omega = polygonSolidAngle(panel.projected, panel.triangle, P);
+    const int ne = edgeCount(panel);
+    Real sum = 0.0;
+    for (int e = 0; e < ne; ++e) {
+        const Vec3& qi = panel.projected[e];
+        const Vec3& qj = panel.projected[(e + 1) % ne];
+        const Vec3 edge = qj - qi;
+        const Real len = norm(edge);
+        if (len <= kDegenerateEdge * panel.diameter) {
+            continue;
+        }
+        const Vec3 nu = cross(edge / len, n);  // outward in-plane edge normal
+        const Real ri = norm(P - qi);
+        const Real rj = norm(P - qj);
+        const Real h = dot(qi - P, nu);
+        const Real den = ri + rj - len;
+        // On the edge itself h·ln(…) → 0 (x ln x), so a vanishing denominator adds nothing.
+        if (den > 0.0) {
+            sum += h * std::log((ri + rj + len) / den);
+        }
+    }
+    sourcePhi = -kInv4Pi * (sum - z * omega);
+}
+
+Vec3 sourceVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio) {
+    const Vec3 r = P - panel.centroid;
+    const Real d2 = norm2(r);
+    if (d2 > farFieldRatio * farFieldRatio * panel.diameter * panel.diameter) {
+        const Real d = std::sqrt(d2);
+        return r * (kInv4Pi * panel.area / (d2 * d));
+    }
+    // In-plane part: (1/4π) Σ_e ν_e ln((r_i + r_j + d)/(r_i + r_j − d)) (divergence theorem on
+    // ∇(1/r)); normal part: Ω / 4π (Hess & Smith 1967; Katz & Plotkin 2001, §10.4.1).
+    const Vec3& n = panel.normal;
+    const int ne = edgeCount(panel);
+    Vec3 u{};
+    for (int e = 0; e < ne; ++e) {
+        const Vec3& qi = panel.projected[e];
+        const Vec3& qj = panel.projected[(e + 1) % ne];
+        const Vec3 edge = qj - qi;
+        const Real len = norm(edge);
+        if (len <= kDegenerateEdge * panel.diameter) {
+            continue;
+        }
+        const Real ri = norm(P - qi);
+        const Real rj = norm(P - qj);
+        const Real den = ri + rj - len;
+        if (den > 0.0) {
+            u += cross(edge / len, n) * std::log((ri + rj + len) / den);
+        }
+    }
+    u += n * polygonSolidAngle(panel.projected, panel.triangle, P);
+    return u * kInv4Pi;
+}
+
+Vec3 segmentVelocity(const Vec3& A, const Vec3& B, const Vec3& P, Real coreRadius) {
+    // Biot–Savart for a straight filament (Katz & Plotkin 2001, eq. 10.115) with a finite core:
+    // u = Γ/(4π) (r1×r2) / (|r1×r2|² + δ²|r0|²) · r0·(r1/|r1| − r2/|r2|).
+    const Vec3 r1 = P - A;
+    const Vec3 r2 = P - B;
+    const Vec3 r0 = B - A;
+    const Real l1 = norm(r1);
+    const Real l2 = norm(r2);
+    const Real len2 = norm2(r0);
+    if (l1 == 0.0 || l2 == 0.0 || len2 == 0.0) {
+        return {};
+    }
+    const Vec3 c = cross(r1, r2);
+    // A floor of 1e-10 segment lengths keeps points on the filament's line finite (there the
+    // exact value is zero off the segment and the cross product vanishes).
+    const Real floor2 = 1e-20 * len2;
+    const Real den = norm2(c) + (coreRadius * coreRadius + floor2) * len2;
+    const Real k = kInv4Pi * dot(r0, r1 / l1 - r2 / l2) / den;
+    return c * k;
+}
+
+Vec3 doubletVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio, Real coreRadius) {
+    const Vec3 r = P - panel.centroid;
+    const Real d2 = norm2(r);
+    if (d2 > farFieldRatio * farFieldRatio * panel.diameter * panel.diameter) {
+        // ∇[A n·r / (4π r³)] = A/(4π) [n / r³ − 3 (n·r) r / r⁵].
+        const Real d = std::sqrt(d2);
+        const Real inv3 = 1.0 / (d2 * d);
+        const Real nr = dot(panel.normal, r);
+        return (panel.normal * inv3 - r * (3.0 * nr * inv3 / d2)) * (kInv4Pi * panel.area);
+    }
+    // Equivalent vortex ring: circulation −μ along p0 → p1 → p2 → p3 (see the header).
+    const int ne = edgeCount(panel);
+    Vec3 u{};
+    for (int e = 0; e < ne; ++e) {
+        u -= segmentVelocity(panel.node[e], panel.node[(e + 1) % ne], P, coreRadius);
+    }
+    return u;
+}
+
+}  // namespace mantafsi::panel

@@ -1,0 +1,5 @@
+mantafsi_test(mantafsi_panel_unit_tests
+    SOURCES InfluenceTest.cpp LinearSolverTest.cpp MeshTopologyTest.cpp PanelSolverTest.cpp
+    LIBS mantafsi_panel
+    LABELS unit
+    TIMEOUT 90)

@@ -1,0 +1,164 @@
+#include "mantafsi/panel/PanelSolver.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "PanelTestMeshes.hpp"
+
+namespace mantafsi::panel {
+namespace {
+
+Vec3 freeStreamAt(double alphaDeg) {
+    const double a = alphaDeg * std::numbers::pi / 180.0;
+    return {std::cos(a), 0.0, std::sin(a)};
+}
+
+TEST(PanelSolver, SymmetryImageMatchesTheExplicitFullMesh) {
+    const auto half = testing::rectangularWing(1.0, 2.0, 0.08, 8, 5, true);
+    const auto full = testing::mirrorToFull(half);
+    PanelOptions opt;
+    opt.steady = true;
+    opt.steadyWakeLength = 50.0;  // the default scales with the mesh's size, which differs here
+    PanelSolver hs(half, opt);
+    PanelSolver fs(full, opt);
+    StepInput in;
+    in.freeStream = freeStreamAt(4.0);
+    const StepResult rh = hs.solve(in);
+    const StepResult rf = fs.solve(in);
+    ASSERT_EQ(2 * rh.mu.size(), rf.mu.size());
+    // Same discrete problem (image panels evaluated at mirrored points): round-off only.
+    constexpr double kImageTolerance = 1e-9;
+    for (std::size_t i = 0; i < rh.mu.size(); ++i) {
+        EXPECT_NEAR(rh.mu[i], rf.mu[i], kImageTolerance) << "panel " << i;
+        EXPECT_NEAR(rh.mu[i], rf.mu[i + rh.mu.size()], kImageTolerance) << "image of " << i;
+    }
+    EXPECT_NEAR(rh.forceWithImage.z, rf.force.z, kImageTolerance);
+    EXPECT_NEAR(rh.forceWithImage.x, rf.force.x, kImageTolerance);
+    // Velocity off the body agrees too.
+    const std::vector<Vec3> pts{{0.5, 0.3, 0.4}, {1.5, -1.0, -0.2}};
+    std::vector<Vec3> uh(2), uf(2);
+    hs.inducedVelocity(pts, uh);
+    fs.inducedVelocity(pts, uf);
+    for (int k = 0; k < 2; ++k) {
+        EXPECT_LT(norm(uh[k] - uf[k]), kImageTolerance) << "point " << k;
+    }
+}
+
+TEST(PanelSolver, RigidMotionReusesTheFactorisation) {
+    const auto mesh = testing::rectangularWing(1.0, 1.5, 0.1, 8, 4, true);
+    PanelOptions opt;
+    opt.steady = true;
+    PanelSolver s(mesh, opt);
+    StepInput in;
+    in.freeStream = freeStreamAt(5.0);
+    const StepResult r0 = s.solve(in);
+    // Pitch by 3° about the y axis and heave: keeps y = 0 in place, so the image stays valid.
+    const double th = 3.0 * std::numbers::pi / 180.0;
+    std::vector<Vec3> moved;
+    for (const Vec3& p : mesh.nodes) {
+        moved.push_back({std::cos(th) * p.x + std::sin(th) * p.z + 0.2, p.y,
+                         -std::sin(th) * p.x + std::cos(th) * p.z - 0.5});
+    }
+    s.setNodePositions(moved);
+    // Free stream rotated with the body: in the body frame nothing changed.
+    in.freeStream = {std::cos(th) * in.freeStream.x + std::sin(th) * in.freeStream.z, 0.0,
+                     -std::sin(th) * in.freeStream.x + std::cos(th) * in.freeStream.z};
+    const StepResult r1 = s.solve(in);
+    EXPECT_FALSE(r1.reassembled);
+    EXPECT_EQ(s.factorizationCount(), 1);
+    EXPECT_EQ(s.assemblyCount(), 1);
+    // Only the Kabsch fit and round-off differ.
+    constexpr double kRigidTolerance = 1e-9;
+    for (std::size_t i = 0; i < r0.cp.size(); ++i) {
+        EXPECT_NEAR(r0.cp[i], r1.cp[i], kRigidTolerance) << "panel " << i;
+    }
+}
+
+TEST(PanelSolver, DeformingBodyIsSolvedByGmresAndMatchesAFreshSolver) {
+    const auto mesh = testing::rectangularWing(1.0, 2.0, 0.1, 8, 6, true);
+    PanelOptions opt;
+    opt.steady = true;
+    PanelSolver s(mesh, opt);
+    StepInput in;
+    in.freeStream = freeStreamAt(3.0);
+    s.solve(in);
+    // Bend the wing: z += 0.01 y² (a small elastic deformation).
+    auto bent = mesh;
+    for (Vec3& p : bent.nodes) {
+        p.z += 0.01 * p.y * p.y;
+    }
+    s.setNodePositions(bent.nodes);
+    const StepResult r = s.solve(in);
+    EXPECT_TRUE(r.reassembled);
+    EXPECT_GT(r.gmresIterations, 0);
+    EXPECT_FALSE(r.refactored);  // a small deformation needs only a few iterations
+    PanelSolver fresh(bent, opt);
+    const StepResult rf = fresh.solve(in);
+    // GMRES tolerance 1e-10 relative to ‖b‖.
+    constexpr double kGmresTolerance = 1e-7;
+    for (std::size_t i = 0; i < r.mu.size(); ++i) {
+        EXPECT_NEAR(r.mu[i], rf.mu[i], kGmresTolerance) << "panel " << i;
+    }
+}
+
+TEST(PanelSolver, WakeParticlesInduceTheVelocityOfTheWakePanelsTheyReplace) {
+    const auto mesh = testing::rectangularWing(1.0, 2.0, 0.08, 8, 6, false);
+    PanelOptions opt;
+    PanelSolver s(mesh, opt);
+    StepInput in;
+    in.freeStream = {1.0, 0.0, 0.0};
+    in.dt = 0.1;
+    const WakeVelocityFunction uniform = [](std::span<const Vec3> p, std::span<Vec3> u) {
+        for (std::size_t k = 0; k < p.size(); ++k) {
+            u[k] = {1.0, 0.0, 0.0};
+        }
+    };
+    // Heave so consecutive rows differ in strength (shed vorticity).
+    std::vector<Vec3> nodes = mesh.nodes;
+    for (int step = 0; step < 12; ++step) {
+        const double h = 0.1 * std::sin(0.8 * step);
+        const double hd = 0.08 * std::cos(0.8 * step) / 0.1;
+        for (std::size_t k = 0; k < nodes.size(); ++k) {
+            nodes[k] = mesh.nodes[k] + Vec3{0.0, 0.0, h};
+        }
+        s.setNodePositions(nodes);
+        std::vector<Vec3> vb(static_cast<std::size_t>(s.panelCount()), Vec3{0.0, 0.0, hd});
+        in.panelVelocity = vb;
+        const StepResult r = s.solve(in);
+        s.acceptStep(r, in.dt, uniform);
+    }
+    const int keep = 4;
+    // Velocity of the rows to be converted, as panels: difference of the induced velocity with
+    // all rows and after converting (the remaining panels are unchanged).
+    const std::vector<Vec3> pts{{6.0, 0.3, 1.0}, {3.0, 3.0, -0.8}};
+    std::vector<Vec3> before(2), after(2);
+    s.inducedVelocity(pts, before);
+    const WakeParticles wp = s.convertOldestWakeRows(keep, 0.0, false);
+    s.inducedVelocity(pts, after);
+    EXPECT_EQ(s.wakeRowCount(), keep);
+    ASSERT_FALSE(wp.position.empty());
+    for (int k = 0; k < 2; ++k) {
+        Vec3 up{};
+        for (std::size_t q = 0; q < wp.position.size(); ++q) {
+            const Vec3 r = pts[k] - wp.position[q];
+            up += cross(wp.alpha[q], r) * (1.0 / (4.0 * std::numbers::pi * std::pow(norm(r), 3)));
+        }
+        const Vec3 ref = before[k] - after[k];
+        // Particles at segment midpoints vs straight filaments: O((l / r)²) with l ≈ 0.1–0.5 m
+        // and r ≈ 1–2 m.
+        constexpr double kParticleTolerance = 0.03;
+        EXPECT_LT(norm(up - ref), kParticleTolerance * norm(ref)) << "point " << k;
+    }
+    // Total vorticity of closed rings is zero.
+    Vec3 total{};
+    for (const Vec3& a : wp.alpha) {
+        total += a;
+    }
+    constexpr double kRoundOff = 1e-12;
+    EXPECT_LT(norm(total), kRoundOff);
+}
+
+}  // namespace
+}  // namespace mantafsi::panel

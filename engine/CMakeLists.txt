@@ -27,8 +27,9 @@ mantafsi_engine_module(panel mantafsi_core mantafsi_geometry ${LAPACK_LIBRARIES}
 mantafsi_engine_module(vortex mantafsi_core)
 mantafsi_engine_module(structure mantafsi_core)
 mantafsi_engine_module(model mantafsi_core)
+mantafsi_engine_module(interface mantafsi_core)
 mantafsi_engine_module(coupling mantafsi_core mantafsi_geometry mantafsi_panel mantafsi_vortex
-                       mantafsi_structure mantafsi_model)
+                       mantafsi_structure mantafsi_model mantafsi_interface)
 
 add_library(mantafsi_engine INTERFACE)
 target_link_libraries(mantafsi_engine INTERFACE mantafsi_coupling)

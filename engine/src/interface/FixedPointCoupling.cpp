@@ -1,0 +1,308 @@
+#include "mantafsi/interface/FixedPointCoupling.hpp"
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <deque>
+#include <sstream>
+#include <stdexcept>
+
+#include "mantafsi/core/Error.hpp"
+
+namespace mantafsi::coupling {
+
+namespace {
+
+using Vector = Eigen::VectorXd;
+
+double rms(const Vector& v) {
+    return v.size() > 0 ? v.norm() / std::sqrt(static_cast<double>(v.size())) : 0.0;
+}
+
+// Difference columns of one step: V holds residual differences r^{i+1} - r^i, W the matching
+// differences of d~ (Degroote et al. 2009, eq. for the IQN-ILS least-squares Jacobian).
+struct Columns {
+    std::vector<Vector> v;
+    std::vector<Vector> w;
+};
+
+}  // namespace
+
+struct FixedPointCoupling::Impl {
+    int size = 0;
+    CouplingSettings settings;
+    std::deque<Vector> accepted;  // converged d of the last steps, newest first (at most 3)
+    CouplingStepRecord record;
+    bool inStep = false;
+    bool finished = false;
+    bool converged = false;
+    Vector acceptedThisStep;
+    // Aitken state.
+    Vector previousResidual;
+    double omega = 0.0;
+    double lastStepOmega = 0.0;
+    bool haveLastStepOmega = false;
+    // IQN-ILS state: residuals and d~ of this step's iterations, and reused columns (newest first).
+    std::vector<Vector> residuals;
+    std::vector<Vector> dTildes;
+    std::deque<Columns> reused;
+    double firstResidual = 0.0;
+
+    Columns stepColumns() const {
+        Columns c;
+        for (std::size_t i = residuals.size(); i-- > 1;) {
+            c.v.push_back(residuals[i] - residuals[i - 1]);
+            c.w.push_back(dTildes[i] - dTildes[i - 1]);
+        }
+        return c;
+    }
+
+    Vector quasiNewton(const Vector& r, const Vector& dTilde) {
+        // Columns newest first: this step's, then the reused steps' (newest step first), so the
+        // QR filter drops the older of two nearly dependent columns.
+        Columns all = stepColumns();
+        for (const Columns& c : reused) {
+            all.v.insert(all.v.end(), c.v.begin(), c.v.end());
+            all.w.insert(all.w.end(), c.w.begin(), c.w.end());
+        }
+        // Incremental modified Gram–Schmidt with the QR2 filter (Haelterman et al. 2016).
+        std::vector<Vector> q;
+        std::vector<std::size_t> keep;
+        Eigen::MatrixXd rFactor = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(all.v.size()),
+                                                        static_cast<Eigen::Index>(all.v.size()));
+        int filtered = 0;
+        for (std::size_t j = 0; j < all.v.size(); ++j) {
+            Vector u = all.v[j];
+            const double original = u.norm();
+            Vector coeff(static_cast<Eigen::Index>(q.size()));
+            for (std::size_t i = 0; i < q.size(); ++i) {
+                coeff(static_cast<Eigen::Index>(i)) = q[i].dot(u);
+                u -= coeff(static_cast<Eigen::Index>(i)) * q[i];
+            }
+            const double remaining = u.norm();
+            if (original == 0.0 || remaining < settings.qrFilter * original ||
+                static_cast<int>(q.size()) >= size) {
+                ++filtered;
+                continue;
+            }
+            const auto col = static_cast<Eigen::Index>(q.size());
+            rFactor.col(col).head(col) = coeff;
+            rFactor(col, col) = remaining;
+            q.push_back(u / remaining);
+            keep.push_back(j);
+        }
+        record.filteredColumns = filtered;
+        record.quasiNewtonColumns = static_cast<int>(keep.size());
+        if (keep.empty()) {
+            return {};
+        }
+        const auto m = static_cast<Eigen::Index>(keep.size());
+        // min ||V alpha + r||: R alpha = -Q^T r, then d^{k+1} = d~^k + W alpha.
+        Vector rhs(m);
+        for (Eigen::Index i = 0; i < m; ++i) {
+            rhs(i) = -q[static_cast<std::size_t>(i)].dot(r);
+        }
+        const Vector alpha =
+            rFactor.topLeftCorner(m, m).triangularView<Eigen::Upper>().solve(rhs);
+        Vector next = dTilde;
+        for (Eigen::Index i = 0; i < m; ++i) {
+            next += alpha(i) * all.w[keep[static_cast<std::size_t>(i)]];
+        }
+        return next;
+    }
+};
+
+FixedPointCoupling::FixedPointCoupling(int size, const CouplingSettings& settings,
+                                       std::vector<double> initial)
+    : impl_(std::make_unique<Impl>()) {
+    if (size < 1) {
+        throw std::invalid_argument("FixedPointCoupling: the interface vector is empty (size " +
+                                    std::to_string(size) + "); it needs at least one entry");
+    }
+    if (settings.maxIterations < 1) {
+        throw std::invalid_argument("FixedPointCoupling: maxIterations is " +
+                                    std::to_string(settings.maxIterations) + "; use 1 or more");
+    }
+    if (!initial.empty() && static_cast<int>(initial.size()) != size) {
+        throw std::invalid_argument("FixedPointCoupling: initial displacement has " +
+                                    std::to_string(initial.size()) + " entries, expected " +
+                                    std::to_string(size));
+    }
+    impl_->size = size;
+    impl_->settings = settings;
+    impl_->accepted.push_front(initial.empty()
+                                   ? Vector::Zero(size)
+                                   : Vector(Eigen::Map<const Vector>(initial.data(), size)));
+}
+
+FixedPointCoupling::~FixedPointCoupling() = default;
+FixedPointCoupling::FixedPointCoupling(FixedPointCoupling&&) noexcept = default;
+FixedPointCoupling& FixedPointCoupling::operator=(FixedPointCoupling&&) noexcept = default;
+
+std::vector<double> FixedPointCoupling::beginStep(long step) {
+    Impl& s = *impl_;
+    MANTAFSI_ASSERT(!s.inStep, "beginStep(" << step << ") while step " << s.record.step
+                                            << " is not ended");
+    s.inStep = true;
+    s.finished = false;
+    s.converged = false;
+    s.record = CouplingStepRecord{};
+    s.record.step = step;
+    s.residuals.clear();
+    s.dTildes.clear();
+    s.previousResidual.resize(0);
+
+    const auto& a = s.accepted;
+    Vector d0;
+    if (s.settings.predictor == Predictor::Quadratic && a.size() >= 3) {
+        d0 = 3.0 * a[0] - 3.0 * a[1] + a[2];
+    } else if (s.settings.predictor != Predictor::Constant && a.size() >= 2) {
+        d0 = 2.0 * a[0] - a[1];
+    } else {
+        d0 = a[0];
+    }
+    return {d0.data(), d0.data() + d0.size()};
+}
+
+std::vector<double> FixedPointCoupling::iterate(std::span<const double> dSpan,
+                                                std::span<const double> dTildeSpan) {
+    Impl& s = *impl_;
+    const CouplingSettings& cfg = s.settings;
+    MANTAFSI_ASSERT(s.inStep && !s.finished, "iterate outside a running step (step "
+                                                 << s.record.step << ")");
+    MANTAFSI_ASSERT(static_cast<int>(dSpan.size()) == s.size &&
+                        static_cast<int>(dTildeSpan.size()) == s.size,
+                    "d " << dSpan.size() << ", d~ " << dTildeSpan.size() << ", size " << s.size);
+    const Vector d = Eigen::Map<const Vector>(dSpan.data(), s.size);
+    const Vector dTilde = Eigen::Map<const Vector>(dTildeSpan.data(), s.size);
+    const int k = s.record.iterations;
+    if (!dTilde.allFinite()) {
+        throw NumericalError(FailureKind::NonFinite,
+                             "coupling: the structure returned a non-finite interface displacement",
+                             s.record.step, k);
+    }
+    const Vector r = dTilde - d;
+    const double rNorm = rms(r);
+    const double dNorm = rms(dTilde);
+    s.record.iterations = k + 1;
+    s.record.residualNorms.push_back(rNorm);
+    s.record.relativeResidualNorms.push_back(
+        dNorm > 0.0 ? rNorm / dNorm : (rNorm == 0.0 ? 0.0 : INFINITY));
+    s.converged = rNorm <= cfg.absoluteTolerance || rNorm <= cfg.relativeTolerance * dNorm;
+    s.record.converged = s.converged;
+    if (k == 0) {
+        s.firstResidual = rNorm;
+    } else if (cfg.divergenceRatio > 0.0 && rNorm > cfg.divergenceRatio * s.firstResidual) {
+        std::ostringstream os;
+        os << "coupling diverged in step " << s.record.step << ": residual " << rNorm
+           << " m at iteration " << k << " exceeds " << cfg.divergenceRatio
+           << " x the first residual " << s.firstResidual
+           << " m; lower omega0, use Aitken or IQN-ILS, or reduce the time step";
+        throw NumericalError(FailureKind::CouplingDiverged, os.str(), s.record.step, k);
+    }
+    if (cfg.scheme == CouplingScheme::IqnIls) {
+        s.residuals.push_back(r);
+        s.dTildes.push_back(dTilde);
+    }
+
+    auto finish = [&]() {
+        s.finished = true;
+        s.acceptedThisStep = dTilde;
+        return std::vector<double>(dTilde.data(), dTilde.data() + dTilde.size());
+    };
+    if (cfg.scheme == CouplingScheme::Explicit || s.converged) {
+        return finish();
+    }
+    if (s.record.iterations >= cfg.maxIterations) {
+        std::ostringstream os;
+        os << "coupling did not converge in step " << s.record.step << " within "
+           << cfg.maxIterations << " iterations: residual " << rNorm << " m (relative "
+           << s.record.relativeResidualNorms.back() << "), tolerances " << cfg.absoluteTolerance
+           << " m / " << cfg.relativeTolerance << " relative";
+        if (cfg.policy == NonConvergencePolicy::Fail) {
+            throw NumericalError(FailureKind::CouplingDiverged, os.str(), s.record.step, k);
+        }
+        s.record.warning = os.str();
+        return finish();
+    }
+
+    Vector next;
+    switch (cfg.scheme) {
+        case CouplingScheme::ConstantRelaxation:
+            next = d + cfg.omega0 * r;
+            s.record.omegas.push_back(cfg.omega0);
+            break;
+        case CouplingScheme::Aitken: {
+            double omega = 0.0;
+            if (k == 0) {
+                omega = (cfg.aitkenStart == AitkenStart::PreviousStepCapped && s.haveLastStepOmega)
+                            ? s.lastStepOmega
+                            : cfg.omega0;
+            } else {
+                // Küttler & Wall 2008: omega^k = -omega^{k-1} r^{k-1}.(r^k - r^{k-1}) / |r^k - r^{k-1}|^2.
+                const Vector dr = r - s.previousResidual;
+                const double denominator = dr.squaredNorm();
+                omega = denominator > 0.0 ? -s.omega * s.previousResidual.dot(dr) / denominator
+                                          : s.omega;
+            }
+            if (std::abs(omega) > cfg.omegaMax) {
+                omega = std::copysign(cfg.omegaMax, omega);
+            }
+            s.omega = omega;
+            s.previousResidual = r;
+            next = d + omega * r;
+            s.record.omegas.push_back(omega);
+            break;
+        }
+        case CouplingScheme::IqnIls:
+            next = s.quasiNewton(r, dTilde);
+            if (next.size() == 0) {
+                next = d + cfg.omega0 * r;
+                s.record.omegas.push_back(cfg.omega0);
+            } else {
+                s.record.omegas.push_back(0.0);
+            }
+            break;
+        case CouplingScheme::Explicit:
+            break;
+    }
+    return {next.data(), next.data() + next.size()};
+}
+
+bool FixedPointCoupling::converged() const { return impl_->converged; }
+
+bool FixedPointCoupling::stepFinished() const { return impl_->finished; }
+
+const CouplingStepRecord& FixedPointCoupling::endStep() {
+    Impl& s = *impl_;
+    MANTAFSI_ASSERT(s.inStep && s.finished, "endStep of step " << s.record.step
+                                                << " before it finished (in step " << s.inStep
+                                                << ")");
+    s.inStep = false;
+    s.accepted.push_front(s.acceptedThisStep);
+    if (s.accepted.size() > 3) {
+        s.accepted.pop_back();
+    }
+    if (s.settings.scheme == CouplingScheme::Aitken && !s.record.omegas.empty()) {
+        s.lastStepOmega = std::abs(s.omega) > s.settings.omegaMax
+                              ? std::copysign(s.settings.omegaMax, s.omega)
+                              : s.omega;
+        s.haveLastStepOmega = true;
+    }
+    if (s.settings.scheme == CouplingScheme::IqnIls && s.settings.reuseSteps > 0) {
+        Columns c = s.stepColumns();
+        if (!c.v.empty()) {
+            s.reused.push_front(std::move(c));
+        }
+        while (static_cast<int>(s.reused.size()) > s.settings.reuseSteps) {
+            s.reused.pop_back();
+        }
+    }
+    return s.record;
+}
+
+const CouplingStepRecord& FixedPointCoupling::record() const { return impl_->record; }
+
+const CouplingSettings& FixedPointCoupling::settings() const { return impl_->settings; }
+
+}  // namespace mantafsi::coupling

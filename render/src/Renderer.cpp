@@ -354,7 +354,11 @@ Scene buildScene(const Snapshot& s, const RenderOptions& o, std::vector<ColourBa
             }
         }
         sc.hasSlice = true;
-        const double m = o.colourMax.value_or(robustMax(sc.sliceValue));
+        // A section is mostly empty flow; the 98th percentile there would saturate every
+        // vortex core, so the slice's range runs to its largest value.
+        double top = 0.0;
+        for (double x : sc.sliceValue) top = std::max(top, std::abs(x));
+        const double m = o.colourMax.value_or(top > 0.0 ? top : 1.0);
         static constexpr const char* kTitles[] = {"|omega| [1/s]", "omega_x [1/s]", "omega_y [1/s]", "omega_z [1/s]"};
         if (o.slice.quantity == SliceQuantity::Magnitude) {
             bars.push_back({kTitles[0], {ColourMapKind::Viridis, 0.0, m}});
@@ -629,6 +633,9 @@ Image renderSnapshot(const Snapshot& snap, const RenderOptions& o, FrameInfo* in
 
     OffscreenContext& ctx = OffscreenContext::forThisThread();
     ctx.bind(o.width * ss, o.height * ss);
+    while (glGetError() != GL_NO_ERROR) {
+        // Drop errors a caller's own GL use left on this thread's context.
+    }
     // Every piece of state the drawing depends on is set here, so a context reused by the
     // thread draws the same bytes as a fresh one.
     glDisable(GL_BLEND);

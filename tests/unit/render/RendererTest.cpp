@@ -293,6 +293,14 @@ TEST(Renderer, SameInputsGiveIdenticalBytes) {
     std::thread t([&] { c = encodePng(renderSnapshot(s, o)); });
     t.join();
     EXPECT_EQ(a, c);
+    // Two threads drawing at the same time, each with its own context, agree too.
+    std::vector<std::uint8_t> d, e;
+    std::thread t1([&] { d = encodePng(renderSnapshot(s, o)); });
+    std::thread t2([&] { e = encodePng(renderSnapshot(s, o)); });
+    t1.join();
+    t2.join();
+    EXPECT_EQ(a, d);
+    EXPECT_EQ(a, e);
     const auto dir = std::filesystem::temp_directory_path() / "mantafsi-render-test";
     std::filesystem::create_directories(dir);
     writePng(decodePng(a), dir / "combined.png");

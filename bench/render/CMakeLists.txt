@@ -1,0 +1,1 @@
+mantafsi_bench(render_bench SOURCES RenderBench.cpp LIBS mantafsi_render)

@@ -185,6 +185,18 @@ TEST(NarrowBandSampler, RejectsAGridAboveTheLimitWithAClearMessage) {
     }
 }
 
+TEST(NarrowBandSampler, AutomaticSpacingCoarsensToFitTheLimit) {
+    ParticleField p = particlesOnTheAxis();
+    p.position.push_back({1000.0, 0.0, 0.0});
+    p.alpha.push_back({});
+    p.coreRadius.push_back(kCore);
+    NarrowBandOptions opt;
+    opt.maxGridPoints = 1 << 20;
+    const NarrowBand band = planNarrowBand(p, opt);
+    EXPECT_LE(band.grid.pointCount(), opt.maxGridPoints);
+    EXPECT_GT(band.grid.spacing.x, 0.5 * kCore);
+}
+
 TEST(NarrowBandSampler, QOfPureStrainIsNegativeAndOfRotationPositive) {
     const double strain[9] = {1, 0, 0, 0, -1, 0, 0, 0, 0};
     const double rotation[9] = {0, -1, 0, 1, 0, 0, 0, 0, 0};

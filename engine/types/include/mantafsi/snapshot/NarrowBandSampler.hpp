@@ -51,7 +51,8 @@ inline Vec3 vorticityFromGradient(const double* g) {
 
 /// How the narrow-band grid is laid out.
 struct NarrowBandOptions {
-    double spacing = 0.0;     ///< Grid spacing, m, all axes; 0 = half the median core radius.
+    double spacing = 0.0;     ///< Grid spacing, m, all axes; 0 = half the median core radius,
+                              ///< coarsened as needed to stay within maxGridPoints.
     double bandCores = 3.0;   ///< Band half-width around each particle, in its core radii ε_i.
     int blockSize = 8;        ///< Points per block edge; blocks are the unit of sampling.
     std::size_t maxGridPoints = std::size_t{1} << 24;  ///< Named limit on the dense grid size.
@@ -81,7 +82,8 @@ struct NarrowBand {
 
 /// Lays out the grid around the particles and lists the blocks within bandCores·ε_i of a
 /// particle. Throws std::invalid_argument, naming the field, for unusable input (no particles,
-/// mismatched arrays, non-positive core radius, a grid above maxGridPoints).
+/// mismatched arrays, a non-finite position, a non-positive core radius, an explicit spacing whose grid exceeds
+/// maxGridPoints).
 inline NarrowBand planNarrowBand(const ParticleField& particles, const NarrowBandOptions& options) {
     const std::size_t n = particles.particleCount();
     if (n == 0) {
@@ -96,7 +98,6 @@ inline NarrowBand planNarrowBand(const ParticleField& particles, const NarrowBan
         throw std::invalid_argument(
             "narrow band: options need blockSize >= 1, bandCores > 0 and spacing >= 0 (0 = automatic)");
     }
-    double maxReach = 0.0;
     Vec3 lo = particles.position[0];
     Vec3 hi = lo;
     for (std::size_t p = 0; p < n; ++p) {
@@ -105,37 +106,49 @@ inline NarrowBand planNarrowBand(const ParticleField& particles, const NarrowBan
             throw std::invalid_argument("narrow band: particles.coreRadius[" + std::to_string(p) +
                                         "] = " + std::to_string(eps) + " must be positive and finite");
         }
+        const Vec3& x = particles.position[p];
+        if (!std::isfinite(x.x) || !std::isfinite(x.y) || !std::isfinite(x.z)) {
+            throw std::invalid_argument("narrow band: particles.position[" + std::to_string(p) + "] is not finite");
+        }
         const double reach = options.bandCores * eps;
-        maxReach = std::max(maxReach, reach);
         for (int a = 0; a < 3; ++a) {
             lo[a] = std::min(lo[a], particles.position[p][a] - reach);
             hi[a] = std::max(hi[a], particles.position[p][a] + reach);
         }
     }
+    const bool automatic = options.spacing == 0.0;
     double h = options.spacing;
-    if (h == 0.0) {
+    if (automatic) {
         std::vector<double> cores = particles.coreRadius;
         std::nth_element(cores.begin(), cores.begin() + static_cast<std::ptrdiff_t>(n / 2), cores.end());
         h = 0.5 * cores[n / 2];
     }
     NarrowBand band;
     GridField& g = band.grid;
-    g.spacing = {h, h, h};
-    double total = 1.0;
-    for (int a = 0; a < 3; ++a) {
-        // Snap the origin to a multiple of h so grids of successive snapshots line up.
-        const double first = std::floor(lo[a] / h);
-        const double last = std::ceil(hi[a] / h);
-        g.origin[a] = first * h;
-        const double count = last - first + 1.0;
-        total *= count;
-        if (!std::isfinite(count) || total > static_cast<double>(options.maxGridPoints)) {
+    // An automatic spacing grows (by 10 % a try) until the grid fits maxGridPoints; an
+    // explicit one that does not fit is an error the caller has to resolve.
+    while (true) {
+        g.spacing = {h, h, h};
+        double total = 1.0;
+        for (int a = 0; a < 3; ++a) {
+            // Snap the origin to a multiple of h so grids of successive snapshots line up.
+            const double first = std::floor(lo[a] / h);
+            const double last = std::ceil(hi[a] / h);
+            g.origin[a] = first * h;
+            const double count = last - first + 1.0;
+            total *= count;
+            g.dims[a] = std::isfinite(count) && count < 2e9 ? static_cast<int>(count) : 0;
+        }
+        if (std::isfinite(total) && total <= static_cast<double>(options.maxGridPoints)) {
+            break;
+        }
+        if (!automatic) {
             throw std::invalid_argument(
                 "narrow band: the grid around the particles would have more than maxGridPoints = " +
                 std::to_string(options.maxGridPoints) + " points at spacing " + std::to_string(h) +
                 " m; increase the spacing or remove far-away particles");
         }
-        g.dims[a] = static_cast<int>(count);
+        h *= 1.1;
     }
     const int bs = options.blockSize;
     const std::array<int, 3> nb{(g.dims[0] + bs - 1) / bs, (g.dims[1] + bs - 1) / bs, (g.dims[2] + bs - 1) / bs};

@@ -33,3 +33,7 @@ mantafsi_engine_module(coupling mantafsi_core mantafsi_geometry mantafsi_panel m
 
 add_library(mantafsi_engine INTERFACE)
 target_link_libraries(mantafsi_engine INTERFACE mantafsi_coupling)
+
+# The vortex kernels' hot loops rely on if-converted selects and packed sqrt: allow the compiler to
+# vectorise them (no FP traps or errno are used anywhere in the engine).
+target_compile_options(mantafsi_vortex PRIVATE -fno-trapping-math -fno-math-errno)

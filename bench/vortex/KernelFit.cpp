@@ -7,7 +7,8 @@
 //   rho <= 2.5 : A itself as a series in x = rho^2 on [0, 6.25];
 //   rho >= 2.5 : W(rho)/rho with W = exp(rho^2/2) erfc(rho/sqrt2) + sqrt(2/pi) rho, as a series in
 //                u = 1/rho on [1/9, 1/2.5], so that A = u^3 - exp(-rho^2/2) u^2 P(u).
-// Run it to reproduce (and re-check) the tables and their maximum relative errors.
+// The tables hold the interpolants' power-basis coefficients in t (evaluated by Horner: one FMA per
+// term). Run it to reproduce (and re-check) the tables and their maximum relative errors.
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -55,15 +56,34 @@ std::vector<LD> chebyshev(const std::function<LD(LD)>& f, LD a, LD b, int n) {
     return c;
 }
 
-double clenshaw(const std::vector<LD>& c, int degree, double t) {
-    double b1 = 0.0;
-    double b2 = 0.0;
-    for (int k = degree; k >= 1; --k) {
-        const double b0 = static_cast<double>(c[k]) + 2 * t * b1 - b2;
-        b2 = b1;
-        b1 = b0;
+// Power-basis coefficients a_j of sum_k c_k T_k(t) (T_k = 2t T_{k-1} - T_{k-2}).
+std::vector<LD> powerBasis(const std::vector<LD>& c, int degree) {
+    const int n = degree + 1;
+    std::vector<std::vector<LD>> t(n, std::vector<LD>(n, 0.0L));
+    t[0][0] = 1.0L;
+    if (n > 1) {
+        t[1][1] = 1.0L;
     }
-    return static_cast<double>(c[0]) + t * b1 - b2;
+    for (int k = 2; k < n; ++k) {
+        for (int j = 0; j < n; ++j) {
+            t[k][j] = -t[k - 2][j] + (j > 0 ? 2.0L * t[k - 1][j - 1] : 0.0L);
+        }
+    }
+    std::vector<LD> a(n, 0.0L);
+    for (int k = 0; k < n; ++k) {
+        for (int j = 0; j < n; ++j) {
+            a[j] += c[k] * t[k][j];
+        }
+    }
+    return a;
+}
+
+double horner(const std::vector<LD>& a, double t) {
+    double p = static_cast<double>(a.back());
+    for (int k = static_cast<int>(a.size()) - 2; k >= 0; --k) {
+        p = p * t + static_cast<double>(a[k]);
+    }
+    return p;
 }
 
 }  // namespace
@@ -78,27 +98,29 @@ int main() {
     const LD ua = 1 / rhoMax;
     const LD ub = 1 / rhoC;
     const auto large = chebyshev([](LD u) { return wExact(1 / u) * u; }, ua, ub, 96);
+    const auto smallPower = powerBasis(small, kSmallDegree);
+    const auto largePower = powerBasis(large, kLargeDegree);
     double errSmall = 0.0;
     double errLarge = 0.0;
     for (int i = 0; i <= 20000; ++i) {
         const LD x = xb * i / 20000;
         const double t = static_cast<double>((2 * x - xb) / xb);
-        errSmall = std::fmax(errSmall, static_cast<double>(std::fabs(clenshaw(small, kSmallDegree, t) -
+        errSmall = std::fmax(errSmall, static_cast<double>(std::fabs(horner(smallPower, t) -
                                                                      aExact(std::sqrt(x))) /
                                                            aExact(std::sqrt(x))));
         const LD r = rhoC + (rhoMax - rhoC) * i / 20000;
         const double tu = static_cast<double>((2 / r - (ua + ub)) / (ub - ua));
-        const LD w = clenshaw(large, kLargeDegree, tu) * r;
+        const LD w = horner(largePower, tu) * r;
         errLarge = std::fmax(errLarge, static_cast<double>(std::exp(-r * r / 2) * std::fabs(w - wExact(r)) /
                                                            (aExact(r) * r * r * r)));
     }
     std::printf("small (x = rho^2 in [0, %.4Lg]), degree %d, max rel err %.3g\n", xb, kSmallDegree, errSmall);
     for (int k = 0; k <= kSmallDegree; ++k) {
-        std::printf("    %.20Le,\n", small[k]);
+        std::printf("    %.20Le,\n", smallPower[k]);
     }
     std::printf("large (u = 1/rho in [1/9, 1/2.5]), degree %d, max rel err of A %.3g\n", kLargeDegree, errLarge);
     for (int k = 0; k <= kLargeDegree; ++k) {
-        std::printf("    %.20Le,\n", large[k]);
+        std::printf("    %.20Le,\n", largePower[k]);
     }
     return 0;
 }

@@ -1,0 +1,98 @@
+// Benchmarks of the vortex-particle kernels (issue 3): direct-kernel throughput and fast summation.
+// Run: OMP_NUM_THREADS=1 build/h-vortex/bench/vortex/vortex_bench --benchmark_filter=Direct
+#include <benchmark/benchmark.h>
+#include <omp.h>
+
+#include <cmath>
+#include <random>
+
+#include "mantafsi/vortex/FastSummation.hpp"
+
+namespace mantafsi::vortex {
+namespace {
+
+/// Uniform cube [-1,1]^3 with cores eps = 1.5 mean spacings (overlapping, as in a real wake).
+ParticleSet cube(std::size_t n, unsigned seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<Real> u(-1.0, 1.0);
+    const Real eps = 1.5 * 2.0 / std::cbrt(static_cast<Real>(n));
+    ParticleSet p;
+    p.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        p.add({u(rng), u(rng), u(rng)}, {u(rng) * 1e-4, u(rng) * 1e-4, u(rng) * 1e-4}, eps);
+    }
+    return p;
+}
+
+/// Wake-like sheet: a wavy, rolled-up band z = 0.1 sin(2 pi x) + small thickness, [0,4] x [-1,1],
+/// strengths mostly along y (shed spanwise vorticity), cores 1.5 sheet spacings.
+ParticleSet sheet(std::size_t n, unsigned seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<Real> u(0.0, 1.0);
+    const Real h = std::sqrt(8.0 / static_cast<Real>(n));
+    ParticleSet p;
+    p.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const Real x = 4.0 * u(rng);
+        const Real y = 2.0 * u(rng) - 1.0;
+        const Real z = 0.1 * std::sin(2.0 * M_PI * x) + 0.2 * h * (u(rng) - 0.5);
+        p.add({x, y, z}, {0.1 * h * h * (u(rng) - 0.5), h * h * (1.0 + 0.2 * u(rng)), 0.0}, 1.5 * h);
+    }
+    return p;
+}
+
+void BM_DirectVelocityGradient(benchmark::State& state) {
+    const auto n = static_cast<std::size_t>(state.range(0));
+    omp_set_num_threads(static_cast<int>(state.range(1)));
+    const ParticleSet p = cube(n, 1);
+    const FieldRequest req{true, true, false};
+    FieldSamples out;
+    for (auto _ : state) {
+        out.reset(n, req);
+        addDirect(p.sources(), p.points(), req, out);
+        benchmark::DoNotOptimize(out.velocity[0].data());
+    }
+    const double pairs = static_cast<double>(n) * static_cast<double>(n);
+    // Rate per process-CPU second = per core (robust on a shared, oversubscribed machine).
+    state.counters["pairs_per_core_s"] =
+        benchmark::Counter(pairs * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_DirectVelocityGradient)
+    ->Args({4000, 1})
+    ->Args({4000, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
+
+void fast(benchmark::State& state, bool wake) {
+    const auto n = static_cast<std::size_t>(state.range(0));
+    omp_set_num_threads(static_cast<int>(state.range(1)));
+    const ParticleSet p = wake ? sheet(n, 2) : cube(n, 2);
+    FastSummationOptions opt;
+    opt.errorSampleCount = 200;
+    FastSummation fmm(opt);
+    const FieldRequest req{true, true, false};
+    FieldSamples out;
+    for (auto _ : state) {
+        out.reset(n, req);
+        fmm.evaluateSelf(p, req, out, 0.0, nullptr, nullptr, nullptr);
+        benchmark::DoNotOptimize(out.velocity[0].data());
+    }
+    state.counters["vel_err"] = fmm.stats().sampledVelocityError;
+    state.counters["grad_err"] = fmm.stats().sampledGradientError;
+    state.counters["m2l"] = static_cast<double>(fmm.stats().m2lCount);
+    state.counters["near_pairs"] = fmm.stats().nearPairs;
+}
+
+void BM_FastCube(benchmark::State& state) { fast(state, false); }
+void BM_FastWake(benchmark::State& state) { fast(state, true); }
+BENCHMARK(BM_FastCube)
+    ->Args({10000, 1})->Args({100000, 1})->Args({100000, 2})->Args({1000000, 1})->Args({1000000, 2})
+    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_FastWake)
+    ->Args({10000, 1})->Args({100000, 1})->Args({100000, 2})->Args({1000000, 1})->Args({1000000, 2})
+    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+}  // namespace
+}  // namespace mantafsi::vortex
+
+BENCHMARK_MAIN();

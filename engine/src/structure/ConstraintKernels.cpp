@@ -34,11 +34,14 @@ int residualT(const ConstraintData& c, const LocalNode<T>* n, double t, std::arr
     switch (c.type) {
         case ConstraintType::Clamp:
             put(0, b.r - ad::lift<T>(c.r0));
-            if (c.bFrame)
+            if (c.bFrame) {
                 put(3, rotationError(liftQ<T>(c.q0), b.q));
-            else
-                put(3, b.d - ad::lift<T>(c.d0));
-            return 6;
+                return 6;
+            }
+            // ANCF: the slope direction is fixed, its length (axial stretch) stays free.
+            g[3] = dot(b.d, ad::lift<T>(c.u));
+            g[4] = dot(b.d, ad::lift<T>(c.w));
+            return 5;
         case ConstraintType::Pin:
             put(0, b.r - ad::lift<T>(c.r0));
             return 3;

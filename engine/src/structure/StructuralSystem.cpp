@@ -484,7 +484,14 @@ struct StructuralSystem::Impl {
             assemble(s, mode, lamScale, F, I, g, &trip, sc);
             VectorXd res = base ? VectorXd(I + mode.w * F - alpha * base->F) : F;
             if (base) sc.force = std::max(sc.force, infNorm(base->F));
-            rep.residualNorm = infNorm(res) / (tol.rAbs + tol.rRel * sc.force);
+            // Round-off floor: coordinates are known to eps * size, so a residual below
+            // 100 eps * max|K_ii| * size cannot be reduced further by any Newton step.
+            double kdiag = 0.0;
+            for (const Triplet& tr : trip)
+                if (tr.row() == tr.col() && tr.row() < n()) kdiag = std::max(kdiag, std::abs(tr.value()));
+            // The size is at least 1 because rotations are stored as O(1) quaternion components.
+            const double floor = 100.0 * std::numeric_limits<double>::epsilon() * kdiag * std::max(modelSize, 1.0);
+            rep.residualNorm = infNorm(res) / (tol.rAbs + tol.rRel * sc.force + floor);
             rep.constraintViolation = infNorm(g);
             rep.incrementNorm = incNorm;
             rep.iterations = it;
@@ -748,7 +755,13 @@ ConstraintId StructuralSystem::addClamp(NodeId node) {
     d.r0 = arr(s.X.segment<3>(6 * node.index));
     d.d0 = arr(s.X.segment<3>(6 * node.index + 3));
     d.q0 = s.R[node.index];
-    MANTAFSI_ADD_CONSTRAINT(-1, node.index, d, 6)
+    if (!d.bFrame) {
+        Vector3d u, w;
+        perpendiculars(s.X.segment<3>(6 * node.index + 3).normalized(), u, w);
+        d.u = arr(u);
+        d.w = arr(w);
+    }
+    MANTAFSI_ADD_CONSTRAINT(-1, node.index, d, d.bFrame ? 6 : 5)
 }
 
 ConstraintId StructuralSystem::addPin(NodeId node) {

@@ -166,7 +166,8 @@ public:
     /// 4-node ANCF shell (position + transverse slope per node), nodes counter-clockwise.
     void addShell(const std::array<NodeId, 4>& nodes, const ShellSection& section);
 
-    /// Fixes a node in its current configuration (frame: position + orientation; ANCF: r + slope).
+    /// Fixes a node in its current configuration (frame: position + orientation; ANCF: position and
+    /// slope direction; the slope length stays free so the clamp does not block axial stretch).
     ConstraintId addClamp(NodeId node);
     /// Fixes only the position of a node (a pin / spherical joint to the ground at the node).
     ConstraintId addPin(NodeId node);

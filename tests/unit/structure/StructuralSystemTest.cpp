@@ -1,0 +1,85 @@
+// API behaviour of StructuralSystem: the trial/accept protocol, validation and typed failures.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mantafsi/core/Error.hpp"
+#include "mantafsi/structure/StructuralSystem.hpp"
+
+namespace mantafsi::structure {
+namespace {
+
+// A 4-element cantilever beam along x, clamped at x = 0.
+StructuralSystem cantilever(std::vector<NodeId>& nodes) {
+    StructuralSystem s;
+    const BeamSection sec = BeamSection::rectangle(0.02, 0.01, 2e11, 0.3, 7800.0);
+    for (int i = 0; i <= 4; ++i) nodes.push_back(s.addFrameNode({0.25 * i, 0.0, 0.0}));
+    for (int i = 0; i < 4; ++i) s.addBeam(nodes[i], nodes[i + 1], sec, {0.0, 1.0, 0.0});
+    s.addClamp(nodes[0]);
+    return s;
+}
+
+TEST(StructuralSystem, TrialStepIsRepeatableFromTheAcceptedState) {
+    std::vector<NodeId> n;
+    StructuralSystem s = cantilever(n);
+    s.setIntegrator({});
+    s.setNodalForce(n.back(), {0.0, 0.0, -100.0});
+    s.trialStep(1e-3);
+    const double z1 = s.motion(n.back()).position.z;
+    s.setNodalForce(n.back(), {0.0, 0.0, -300.0});
+    s.trialStep(1e-3);
+    s.setNodalForce(n.back(), {0.0, 0.0, -100.0});
+    s.trialStep(1e-3);
+    // Same loads from the same accepted state give the same answer up to the Newton tolerance.
+    EXPECT_NEAR(s.motion(n.back()).position.z, z1, 1e-12);
+    EXPECT_EQ(s.stepCount(), 0);
+    s.acceptStep();
+    EXPECT_EQ(s.stepCount(), 1);
+    EXPECT_DOUBLE_EQ(s.time(), 1e-3);
+    EXPECT_THROW(s.acceptStep(), std::logic_error);
+}
+
+TEST(StructuralSystem, RejectsBadInput) {
+    std::vector<NodeId> n;
+    StructuralSystem s = cantilever(n);
+    HhtSettings h;
+    h.alpha = -0.5;
+    EXPECT_THROW(s.setIntegrator(h), std::invalid_argument);
+    EXPECT_THROW(s.addBeam(n[0], NodeId{99}, BeamSection::rectangle(0.01, 0.01, 1e9, 0.3, 1000.0), {0, 1, 0}),
+                 std::invalid_argument);
+    EXPECT_THROW(s.trialStep(0.0), std::invalid_argument);
+}
+
+TEST(StructuralSystem, NonConvergenceIsATypedFailure) {
+    std::vector<NodeId> n;
+    StructuralSystem s = cantilever(n);
+    HhtSettings h;
+    h.maxIterations = 1;
+    s.setIntegrator(h);
+    s.setNodalForce(n.back(), {0.0, 0.0, -5e4});
+    try {
+        s.trialStep(1e-2);
+        FAIL() << "expected NumericalError";
+    } catch (const NumericalError& e) {
+        EXPECT_EQ(e.kind(), FailureKind::NewtonNotConverged);
+        EXPECT_EQ(e.step(), 0);
+        EXPECT_EQ(e.iteration(), 1);
+    }
+}
+
+TEST(StructuralSystem, NonConvergedStepsAreReportedUpToTheLimit) {
+    std::vector<NodeId> n;
+    StructuralSystem s = cantilever(n);
+    HhtSettings h;
+    h.maxIterations = 1;
+    h.allowedNonConvergedSteps = 1;
+    s.setIntegrator(h);
+    s.setNodalForce(n.back(), {0.0, 0.0, -5e4});
+    const SolveReport r = s.step(1e-2);
+    EXPECT_FALSE(r.converged);
+    EXPECT_EQ(s.nonConvergedSteps(), 1);
+    EXPECT_THROW(s.step(2e-2), NumericalError);
+}
+
+}  // namespace
+}  // namespace mantafsi::structure

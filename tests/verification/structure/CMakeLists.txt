@@ -1,0 +1,3 @@
+foreach(t CantileverTest FrequencyTest LargeDeflectionTest RigidBodyTest FlexiblePendulumTest)
+    mantafsi_test(structure_${t} SOURCES ${t}.cpp LIBS mantafsi_structure LABELS verification TIMEOUT 90)
+endforeach()

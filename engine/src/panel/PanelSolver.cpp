@@ -1,6 +1,7 @@
 #include "mantafsi/panel/PanelSolver.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <string>
@@ -20,6 +21,10 @@ Vec3 spanAt(std::span<const Vec3> s, std::size_t i) { return s.empty() ? Vec3{} 
 
 // Relative change of the Kutta row length that forces its influence to be recomputed.
 constexpr Real kKuttaLengthChange = 1e-12;
+
+Real secondsSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<Real>(std::chrono::steady_clock::now() - t0).count();
+}
 
 }  // namespace
 
@@ -235,6 +240,7 @@ StepResult PanelSolver::solve(const StepInput& input) {
                     "externalVelocity has " << input.externalVelocity.size()
                                             << " entries, expected " << n);
     StepResult out;
+    const auto tStart = std::chrono::steady_clock::now();
     const Real L = te_.empty() ? 0.0 : kuttaLength(input);
     const Real far = opt_.farFieldRatio;
 
@@ -247,7 +253,9 @@ StepResult PanelSolver::solve(const StepInput& input) {
     rotation_ = rel * assembledRotation_;
     bool matrixChanged = false;
     if (!rigid) {
+        const auto t0 = std::chrono::steady_clock::now();
         assemble(rotation_);
+        out.assemblySeconds = secondsSince(t0);
         out.reassembled = true;
         matrixChanged = true;
     }
@@ -338,14 +346,18 @@ StepResult PanelSolver::solve(const StepInput& input) {
             }
             if (rep.converged && !done) {
                 done = true;  // solution is good; refactor so the next solves are cheap again
+                const auto t0 = std::chrono::steady_clock::now();
                 lu_.factor(A_);
+                out.factorSeconds = secondsSince(t0);
                 ++factorizations_;
                 luMatchesA_ = true;
                 out.refactored = true;
             }
         }
         if (!done) {
+            const auto t0 = std::chrono::steady_clock::now();
             lu_.factor(A_);
+            out.factorSeconds = secondsSince(t0);
             ++factorizations_;
             luMatchesA_ = true;
             out.refactored = true;
@@ -402,6 +414,7 @@ StepResult PanelSolver::solve(const StepInput& input) {
         out.force += out.panelForce[i];
     }
     out.forceWithImage = symmetric_ ? Vec3{2.0 * out.force.x, 0.0, 2.0 * out.force.z} : out.force;
+    out.totalSeconds = secondsSince(tStart);
     return out;
 }
 
@@ -426,8 +439,12 @@ void PanelSolver::surfaceGradient(const std::vector<Real>& mu, std::vector<Vec3>
             }
             const Vec3 cj = j == kMirrorNeighbour ? mirror(c) : centroid(j);
             const Real dmu = j == kMirrorNeighbour ? 0.0 : mu[j] - mu[i];
+            // Unfold the neighbour into the tangent plane: projected direction, full distance.
+            // Plain projection shortens the distance by the cosine of the turning angle, a
+            // first-order error on strongly curved, coarsely resolved noses.
             Vec3 dx = cj - c;
-            dx -= nrm * dot(dx, nrm);
+            const Real dist = norm(dx);
+            dx = normalized(dx - nrm * dot(dx, nrm)) * dist;
             if (!basis) {
                 e1 = normalized(dx);
                 e2 = cross(nrm, e1);

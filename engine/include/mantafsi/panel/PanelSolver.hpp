@@ -73,6 +73,9 @@ struct StepResult {
     bool reassembled = false;   ///< The influence matrices were rebuilt (body deformed).
     bool refactored = false;    ///< A new LU factorisation was computed in this solve.
     int gmresIterations = 0;    ///< GMRES iterations (0 for a direct LU solve).
+    Real assemblySeconds = 0.0;  ///< Wall time of influence-matrix assembly in this solve, s.
+    Real factorSeconds = 0.0;    ///< Wall time of LU factorisation in this solve, s.
+    Real totalSeconds = 0.0;     ///< Wall time of the whole solve, s.
 };
 
 /// Plain-array vortex particles for the particle module (SPEC §3.2).

@@ -1,0 +1,7 @@
+mantafsi_test(mantafsi_panel_verification_tests
+    SOURCES SphereFlowTest.cpp EllipsoidFlowTest.cpp SteadyWingTest.cpp HeavingWingTest.cpp
+    LIBS mantafsi_panel
+    LABELS verification
+    TIMEOUT 90)
+target_include_directories(mantafsi_panel_verification_tests PRIVATE
+    ${CMAKE_CURRENT_SOURCE_DIR}/../../unit/panel)

@@ -1,0 +1,5 @@
+mantafsi_test(interface_unit_tests
+    SOURCES RbfMappingTest.cpp BeamInterfacePointsTest.cpp FixedPointCouplingTest.cpp
+    LIBS mantafsi_interface
+    LABELS unit
+    TIMEOUT 60)

@@ -33,7 +33,13 @@ int residualT(const ConstraintData& c, const LocalNode<T>* n, double t, std::arr
     };
     switch (c.type) {
         case ConstraintType::Clamp:
-            put(0, b.r - ad::lift<T>(c.r0));
+            if (c.phi) {
+                const double sd = c.phi(t);
+                put(0, b.r - ad::lift<T>({c.r0[0] + sd * c.drive[0], c.r0[1] + sd * c.drive[1],
+                                          c.r0[2] + sd * c.drive[2]}));
+            } else {
+                put(0, b.r - ad::lift<T>(c.r0));
+            }
             if (c.bFrame) {
                 put(3, rotationError(liftQ<T>(c.q0), b.q));
                 return 6;

@@ -128,7 +128,8 @@ struct ConstraintData {
     std::array<double, 3> sa{}, sb{};        ///< Joint point in a's and b's body frames.
     std::array<double, 3> axisA{};           ///< Joint axis in a's body frame.
     std::array<double, 3> u{}, w{};          ///< Two unit vectors normal to the axis / slope (b or inertial).
-    std::function<double(double)> phi;       ///< Motor angle law, rad.
+    std::function<double(double)> phi;       ///< Motor angle law (rad) or clamp drive s(t) (m).
+    std::array<double, 3> drive{};           ///< Driven clamp: r0 moves by phi(t) drive.
 };
 /// Constraint values g (rows), Jacobian G (rows x 12, row-major) and the tangent of
 /// G^T lambda (12 x 12) for nodes n[0] (a, or ground) and n[1] (b). G, H may be null.

@@ -764,6 +764,15 @@ ConstraintId StructuralSystem::addClamp(NodeId node) {
     MANTAFSI_ADD_CONSTRAINT(-1, node.index, d, d.bFrame ? 6 : 5)
 }
 
+ConstraintId StructuralSystem::addDrivenClamp(NodeId node, const Vec3& axis, std::function<double(double)> s) {
+    if (!s) throw std::invalid_argument("addDrivenClamp: s must be a callable displacement law");
+    const ConstraintId id = addClamp(node);
+    auto& d = impl_->cons[id.index].d;
+    d.drive = arr(toE(axis).normalized());
+    d.phi = std::move(s);
+    return id;
+}
+
 ConstraintId StructuralSystem::addPin(NodeId node) {
     impl_->checkNode(node, "addPin");
     auto d = baseData(detail::ConstraintType::Pin);
@@ -1139,6 +1148,48 @@ double StructuralSystem::totalMass() const {
         mass += sh.rho * sh.d.h * 0.5 * std::abs(a);
     }
     return mass;
+}
+
+std::vector<double> StructuralSystem::naturalFrequencies(int count) const {
+    Impl& I = *impl_;
+    I.finalize();
+    const auto& s = I.current();
+    const int n = I.n(), m = I.m;
+    Impl::Mode mode;
+    mode.t = s.t;
+    VectorXd F, In, g;
+    std::vector<Triplet> trip;
+    Impl::Scales sc;
+    I.assemble(s, mode, 1.0, F, In, g, &trip, sc);
+    Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n, n), G = Eigen::MatrixXd::Zero(m, n), M = Eigen::MatrixXd::Zero(n, n);
+    for (const Triplet& t : trip) {
+        if (t.row() < n && t.col() < n) K(t.row(), t.col()) += t.value();
+        else if (t.row() >= n && t.col() < n) G(t.row() - n, t.col()) += t.value();
+    }
+    for (const Triplet& t : I.massTrip) M(t.row(), t.col()) += t.value();
+    for (int i = 0; i < static_cast<int>(I.nodes.size()); ++i) {
+        if (!I.nodes[i].frame) continue;
+        for (int k = 0; k < 3; ++k) M(6 * i + k, 6 * i + k) += I.nodes[i].mass;
+        M.block<3, 3>(6 * i + 3, 6 * i + 3) += I.nodes[i].J;
+    }
+    Eigen::MatrixXd Z;
+    if (m > 0) {
+        Eigen::FullPivLU<Eigen::MatrixXd> lu(G);
+        Z = lu.kernel();
+    } else {
+        Z = Eigen::MatrixXd::Identity(n, n);
+    }
+    Eigen::MatrixXd Kr = Z.transpose() * K * Z, Mr = Z.transpose() * M * Z;
+    Kr = 0.5 * (Kr + Kr.transpose()).eval();
+    Mr = 0.5 * (Mr + Mr.transpose()).eval();
+    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(Kr, Mr, Eigen::EigenvaluesOnly);
+    if (es.info() != Eigen::Success)
+        throw NumericalError(FailureKind::LinearSolveFailed,
+                             "structure: modal eigenproblem failed (a coordinate without mass?)");
+    std::vector<double> f;
+    for (int i = 0; i < es.eigenvalues().size() && static_cast<int>(f.size()) < count; ++i)
+        f.push_back(std::sqrt(std::max(es.eigenvalues()[i], 0.0)) / (2.0 * 3.14159265358979323846));
+    return f;
 }
 
 int StructuralSystem::nonConvergedSteps() const { return impl_->nonConverged; }

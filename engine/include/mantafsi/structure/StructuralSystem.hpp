@@ -169,6 +169,9 @@ public:
     /// Fixes a node in its current configuration (frame: position + orientation; ANCF: position and
     /// slope direction; the slope length stays free so the clamp does not block axial stretch).
     ConstraintId addClamp(NodeId node);
+    /// Clamp whose position is driven: r(t) = r(0) + s(t) axis (axis inertial, unit; s in m,
+    /// s(0) = 0), orientation (frame) or slope direction (ANCF) fixed. Root heave of a plate.
+    ConstraintId addDrivenClamp(NodeId node, const Vec3& axis, std::function<double(double)> s);
     /// Fixes only the position of a node (a pin / spherical joint to the ground at the node).
     ConstraintId addPin(NodeId node);
     /// Spherical joint between frame nodes a and b (either may be kGround) at inertial `point`.
@@ -247,6 +250,10 @@ public:
     double gravityPotential() const;
     /// Total mass of all nodes and elements, kg.
     double totalMass() const;
+    /// Natural frequencies (Hz, ascending, the lowest `count`) of the model linearised about the
+    /// current state, constraints eliminated by their null space. Dense: meant for models up to a
+    /// few thousand coordinates (choosing time steps, calibrating thickness, tests).
+    std::vector<double> naturalFrequencies(int count) const;
     /// Number of accepted steps that ended unconverged.
     int nonConvergedSteps() const;
 

@@ -160,5 +160,35 @@ TEST(PanelSolver, WakeParticlesInduceTheVelocityOfTheWakePanelsTheyReplace) {
     EXPECT_LT(norm(total), kRoundOff);
 }
 
+TEST(PanelSolver, InducedVelocityAroundASphereMatchesTheDipoleFlow) {
+    const auto mesh = testing::ellipsoid(1.0, 1.0, 1.0, 24, 48, true);
+    PanelOptions opt;
+    opt.steady = true;
+    PanelSolver s(mesh, opt);
+    StepInput in;
+    in.freeStream = {1.0, 0.0, 0.0};
+    s.solve(in);
+    // Exact perturbation velocity of a sphere of radius R in U e_x: ∇(U R³ x / 2r³).
+    auto exact = [](const Vec3& x) {
+        const double r = norm(x);
+        return (Vec3{1.0, 0.0, 0.0} * (1.0 / std::pow(r, 3)) - x * (3.0 * x.x / std::pow(r, 5))) *
+               0.5;
+    };
+    const std::vector<Vec3> pts{{1.5, 0.2, 0.3}, {0.1, -1.4, 0.6}, {-0.8, 0.9, -1.7}, {3.0, 1.0, 0.5}};
+    std::vector<Vec3> u(pts.size());
+    s.inducedVelocity(pts, u);
+    // 24 × 48 panels: the dipole strength is resolved to a fraction of a per cent.
+    constexpr double kFieldTolerance = 0.01;
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+        EXPECT_LT(norm(u[k] - exact(pts[k])), kFieldTolerance * norm(exact(pts[k]))) << "point " << k;
+    }
+    // Inside the body the total potential is the free stream's (Morino): induced velocity ≈ 0.
+    const std::vector<Vec3> inside{{0.2, 0.1, -0.3}};
+    std::vector<Vec3> ui(1);
+    s.inducedVelocity(inside, ui);
+    constexpr double kInteriorTolerance = 0.01;  // relative to U = 1 m/s
+    EXPECT_LT(norm(ui[0]), kInteriorTolerance);
+}
+
 }  // namespace
 }  // namespace mantafsi::panel

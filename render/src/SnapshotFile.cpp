@@ -69,6 +69,9 @@ public:
         return n;
     }
     void bytes(void* p, std::size_t n, const char* what) {
+        if (n == 0) {
+            return;
+        }
         need(n, what);
         std::memcpy(p, data_.data() + pos_, n);
         pos_ += n;

@@ -14,9 +14,9 @@ namespace {
 TEST(VortexRing, TranslatesAtSaffmanSpeedAndConservesVorticityAndImpulse) {
     const testing::RingSpec ring{0.0, 1.0, 1.0, 0.1};
     VortexSolver solver;
-    testing::addRing(solver.particles(), ring);
+    const Real sigmaEff = testing::addRing(solver.particles(), ring);
     const std::size_t n = solver.particles().size();
-    const Real uSaffman = testing::saffmanSpeed(ring.circulation, ring.radius, ring.sigma);
+    const Real uSaffman = testing::saffmanSpeed(ring.circulation, ring.radius, sigmaEff);
     // dt: an eighth of the core's turnover time 4 pi^2 sigma^2/Gamma = 0.4 (RK3 error ~1e-4 of U).
     const Real dt = 0.05;
     const Real travel = 5.0 * ring.radius;
@@ -50,6 +50,7 @@ TEST(VortexRing, TranslatesAtSaffmanSpeedAndConservesVorticityAndImpulse) {
     }
     const Real speed = (m * stz - st * sz) / (m * stt - st * st);
     const Vec3 w1 = solver.diagnostics().totalVorticity;
+    std::printf("ring: sigma_eff = %.4f (target %.4f)\n", sigmaEff, ring.sigma);
     std::printf("ring: N = %zu, %d steps, travel %.2f R, %.1f s (fast summation: %s)\n", n, steps, zs.back(), seconds,
                 solver.diagnostics().usedFastSummation ? "yes" : "no");
     std::printf("ring: U = %.5f, Saffman %.5f, rel. diff %.4f; impulse drift %.2e; |dW| = %.2e\n", speed, uSaffman,

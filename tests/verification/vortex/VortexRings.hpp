@@ -21,15 +21,17 @@ struct RingSpec {
 /// with the particle Gaussian of size eps, so strengths follow a Gaussian of standard deviation
 /// sigma0 = sqrt(sigma^2 - eps^2): the effective core then has exactly sigma. Particles sit on a
 /// square lattice of spacing h (eps/h > 1 keeps the lattice aliasing below exp(-2 pi^2 (eps/h)^2))
-/// in the meridian cross-section, truncated at 3 sigma0 and renormalised to Gamma, and on
-/// azimuthal stations of arc spacing ~h at radius R.
+/// in the meridian cross-section, truncated at `truncation` sigma0 and renormalised to Gamma, and on
+/// azimuthal stations of arc spacing ~h at radius R. Truncation and the coarse lattice change the
+/// strength distribution's second moment, so addRing returns the effective core
+/// sigma_eff = sqrt(eps^2 + sum w d^2 / (2 sum w)) that the references must use.
 struct CoreDiscretisation {
     Real epsOverSigma = 0.8;
     Real spacingOverEps = 0.875;
-    Real truncation = 3.0;
+    Real truncation = 2.5;
 };
 
-inline void addRing(ParticleSet& p, const RingSpec& ring, const CoreDiscretisation& d = {}) {
+inline Real addRing(ParticleSet& p, const RingSpec& ring, const CoreDiscretisation& d = {}) {
     const Real eps = d.epsOverSigma * ring.sigma;
     const Real sigma0 = std::sqrt(ring.sigma * ring.sigma - eps * eps);
     const Real h = d.spacingOverEps * eps;
@@ -37,11 +39,13 @@ inline void addRing(ParticleSet& p, const RingSpec& ring, const CoreDiscretisati
     const Real dtheta = 2.0 * M_PI / stations;
     const int m = static_cast<int>(std::floor(d.truncation * sigma0 / h));
     Real weightSum = 0.0;
+    Real secondMoment = 0.0;
     for (int a = -m; a <= m; ++a) {
         for (int b = -m; b <= m; ++b) {
             const Real r2 = (a * a + b * b) * h * h;
             if (r2 <= std::pow(d.truncation * sigma0, 2)) {
                 weightSum += std::exp(-0.5 * r2 / (sigma0 * sigma0));
+                secondMoment += r2 * std::exp(-0.5 * r2 / (sigma0 * sigma0));
             }
         }
     }
@@ -64,6 +68,7 @@ inline void addRing(ParticleSet& p, const RingSpec& ring, const CoreDiscretisati
             }
         }
     }
+    return std::sqrt(eps * eps + 0.5 * secondMoment / weightSum);
 }
 
 /// Impulse-weighted axial position and radius of the particles with index in [begin, end):

@@ -633,6 +633,34 @@ void PanelSolver::inducedVelocity(std::span<const Vec3> points, std::span<Vec3> 
     }
 }
 
+void PanelSolver::inducedVelocityGradient(std::span<const Vec3> points,
+                                          std::span<std::array<Real, 9>> gradient,
+                                          Real step) const {
+    MANTAFSI_ASSERT(points.size() == gradient.size(),
+                    "points " << points.size() << " gradient " << gradient.size());
+    const Real h = step > 0.0 ? step : 1e-4 * bodySize_;
+    std::vector<Vec3> probe;
+    probe.reserve(6 * points.size());
+    for (const Vec3& x : points) {
+        for (int b = 0; b < 3; ++b) {
+            Vec3 dx{};
+            dx[b] = h;
+            probe.push_back(x + dx);
+            probe.push_back(x - dx);
+        }
+    }
+    std::vector<Vec3> u(probe.size());
+    inducedVelocity(probe, u);
+    for (std::size_t k = 0; k < points.size(); ++k) {
+        for (int b = 0; b < 3; ++b) {
+            const Vec3 du = (u[6 * k + 2 * b] - u[6 * k + 2 * b + 1]) / (2.0 * h);
+            for (int a = 0; a < 3; ++a) {
+                gradient[k][static_cast<std::size_t>(3 * a + b)] = du[a];
+            }
+        }
+    }
+}
+
 Vec3 PanelSolver::moment(const StepResult& result, const Vec3& point, bool includeImage) const {
     Vec3 m{};
     for (std::size_t i = 0; i < shapes_.size(); ++i) {

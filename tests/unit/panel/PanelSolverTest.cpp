@@ -1,5 +1,6 @@
 #include "mantafsi/panel/PanelSolver.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -181,6 +182,28 @@ TEST(PanelSolver, InducedVelocityAroundASphereMatchesTheDipoleFlow) {
     constexpr double kFieldTolerance = 0.01;
     for (std::size_t k = 0; k < pts.size(); ++k) {
         EXPECT_LT(norm(u[k] - exact(pts[k])), kFieldTolerance * norm(exact(pts[k]))) << "point " << k;
+    }
+    // Velocity gradient of the dipole flow: ∂u_a/∂x_b, checked by its symmetry and trace (the
+    // perturbation is irrotational and solenoidal) and against the exact derivative.
+    std::vector<std::array<double, 9>> g(pts.size());
+    s.inducedVelocityGradient(pts, g, 1e-4);
+    constexpr double kGradientTolerance = 0.02;
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+        const double h = 1e-5;
+        double scale = 0.0;
+        for (double v : g[k]) {
+            scale = std::max(scale, std::abs(v));
+        }
+        for (int b = 0; b < 3; ++b) {
+            Vec3 dx{};
+            dx[b] = h;
+            const Vec3 du = (exact(pts[k] + dx) - exact(pts[k] - dx)) / (2.0 * h);
+            for (int a = 0; a < 3; ++a) {
+                EXPECT_NEAR(g[k][3 * a + b], du[a], kGradientTolerance * scale)
+                    << "point " << k << " component " << a << b;
+            }
+        }
+        EXPECT_NEAR(g[k][0] + g[k][4] + g[k][8], 0.0, kGradientTolerance * scale) << "point " << k;
     }
     // Inside the body the total potential is the free stream's (Morino): induced velocity ≈ 0.
     const std::vector<Vec3> inside{{0.2, 0.1, -0.3}};

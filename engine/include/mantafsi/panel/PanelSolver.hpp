@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <functional>
 #include <span>
 #include <vector>
@@ -181,6 +182,13 @@ public:
     /// the body the induced velocity is ≈ 0 (Dirichlet formulation). Points exactly on a panel
     /// get the average of the two sides in the normal direction.
     void inducedVelocity(std::span<const Vec3> points, std::span<Vec3> velocity) const;
+
+    /// Gradient of inducedVelocity() at `points` (m, inertial): gradient[k][3a + b] = ∂u_a/∂x_b,
+    /// 1/s, by central differences with step `step` (m; ≤ 0 means 1e-4 × the body size), so
+    /// the error is O(step²) for points farther than a few steps from every panel and wake
+    /// edge; closer points mix both sides of a sheet and should not be used.
+    void inducedVelocityGradient(std::span<const Vec3> points, std::span<std::array<Real, 9>> gradient,
+                                 Real step) const;
 
     /// Moment (N·m, inertial) about `point` (m) of the panel forces of `result`; with
     /// `includeImage` the mirrored half is added for symmetric bodies.

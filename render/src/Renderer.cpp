@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -601,6 +602,48 @@ void drawOverlay(Image& img, const Snapshot& snap, const RenderOptions& o, const
 }
 
 }  // namespace
+
+std::string renderKey(const RenderOptions& o) {
+    std::string k;
+    auto num = [&](const char* name, double v) {
+        char buf[40];
+        const auto res = std::to_chars(buf, buf + sizeof buf, v);
+        k += name;
+        k += '=';
+        k.append(buf, res.ptr);
+        k += ';';
+    };
+    auto vec = [&](const char* name, const Vec3& v) {
+        k += name;
+        num("x", v.x);
+        num("y", v.y);
+        num("z", v.z);
+    };
+    num("w", o.width);
+    num("h", o.height);
+    num("layers", o.layers);
+    if (o.camera) {
+        vec("eye", o.camera->eye);
+        vec("target", o.camera->target);
+        vec("up", o.camera->up);
+        num("fov", o.camera->fovYDegrees);
+    } else {
+        num("view", static_cast<int>(o.view));
+        num("fov", o.fovYDegrees);
+    }
+    num("q", o.qIso);
+    num("cp", o.surfaceByCp ? 1 : 0);
+    num("pc", static_cast<int>(o.particleColour));
+    num("ps", o.particleScale);
+    num("sa", o.slice.normalAxis);
+    if (o.slice.position) num("sp", *o.slice.position);
+    num("sq", static_cast<int>(o.slice.quantity));
+    if (o.colourMax) num("cmax", *o.colourMax);
+    num("ov", o.overlay ? 1 : 0);
+    num("ss", o.supersample);
+    num("bg", (o.background.r << 16) | (o.background.g << 8) | o.background.b);
+    return k;
+}
 
 Image renderSnapshot(const Snapshot& snap, const RenderOptions& o, FrameInfo* info) {
     if (o.width < 1 || o.height < 1 || o.width > kMaxImageSize || o.height > kMaxImageSize) {

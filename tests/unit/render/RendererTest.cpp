@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "mantafsi/render/Image.hpp"
+#include "mantafsi/render/OffscreenContext.hpp"
 #include "mantafsi/render/RenderError.hpp"
 #include "mantafsi/render/Renderer.hpp"
 #include "mantafsi/snapshot/NarrowBandSampler.hpp"
@@ -341,6 +342,28 @@ TEST(Renderer, RejectsBadRequestsWithAReason) {
     EXPECT_THROW(renderSnapshot(s, o), RenderError);  // no grid
     EXPECT_THROW(parseLayers("particles,smoke"), RenderError);
     EXPECT_EQ(parseLayers("particles, q"), kLayerParticles | kLayerQ);
+}
+
+TEST(Renderer, RendersTheLargestImageSize) {
+    RenderOptions o;
+    o.width = kMaxImageSize;
+    o.height = kMaxImageSize;
+    o.layers = kLayerSurface;
+    const Image img = renderSnapshot(sphereSnapshot(), o);
+    EXPECT_EQ(img.width, kMaxImageSize);
+    EXPECT_EQ(img.height, kMaxImageSize);
+    EXPECT_FALSE(silhouette(img, o.background).empty());
+}
+
+TEST(Renderer, RenderKeyTellsOptionsApart) {
+    RenderOptions a;
+    RenderOptions b = a;
+    EXPECT_EQ(renderKey(a), renderKey(b));
+    b.qIso = 1.0 + 1e-12;
+    EXPECT_NE(renderKey(a), renderKey(b));
+    b = a;
+    b.camera = Camera{};
+    EXPECT_NE(renderKey(a), renderKey(b));
 }
 
 TEST(Renderer, MirrorsAHalfDomainSnapshot) {

@@ -84,6 +84,10 @@ struct FrameInfo {
     std::size_t qTriangles = 0;      ///< Triangles of the Q isosurface (0 without kLayerQ).
 };
 
+/// A canonical text form of every option (exact decimal values), equal exactly when the
+/// options are equal: a cache key for on-demand renders of one stored snapshot.
+std::string renderKey(const RenderOptions& options);
+
 /// Renders a snapshot off screen with this thread's OSMesa context. Throws RenderError for
 /// bad options (size, layers without the data they need, e.g. kLayerQ without a grid).
 Image renderSnapshot(const snapshot::Snapshot& snapshot, const RenderOptions& options, FrameInfo* info = nullptr);

@@ -107,12 +107,27 @@ struct BeamData {
 double beamEnergy(const BeamData& b, const NodeConfig* n, double* f, double* Kt);
 
 // ---- ANCF shell -----------------------------------------------------------------------
+/// A strain that is a quadratic form of the 8 nodal vectors p = [r_0, d_0, ..., r_3, d_3]:
+/// eps = sum_ab C_ab p_a . p_b + c0 (C symmetric).
+struct QuadStrain {
+    std::array<double, 64> C{};
+    double c0 = 0.0;
+};
 struct ShellData {
     std::array<std::array<double, 2>, 4> X{};  ///< Reference in-plane coordinates of the nodes, m.
     std::array<double, 3> e1{}, e2{};          ///< Reference plane axes (inertial).
     double E = 0.0, nu = 0.3, h = 0.0;
+    /// Per Gauss point: the 9 strains (3 membrane, 3 bending, 2 shear, 1 thickness) and the
+    /// 9 x 9 material matrix times the quadrature weight; filled by prepareShell().
+    std::array<std::array<QuadStrain, 9>, 4> strain{};
+    std::array<std::array<double, 81>, 4> D{};
 };
+/// Precomputes the strain forms and material matrices of an element from X, E, nu, h.
+void prepareShell(ShellData& s);
+/// Fast evaluation from the precomputed quadratic strain forms (exact energy, force, tangent).
 double shellEnergy(const ShellData& s, const NodeConfig* n, double* f, double* Kt);
+/// The same energy written directly and differentiated by nested AD (reference for tests).
+double shellEnergyAD(const ShellData& s, const NodeConfig* n, double* f, double* Kt);
 /// Consistent mass 8x8 (shape blocks for [r_k, d_k] coordinates, row-major).
 std::array<double, 64> shellMass(const ShellData& s, double rho);
 

@@ -730,6 +730,7 @@ void StructuralSystem::addShell(const std::array<NodeId, 4>& nodes, const ShellS
     d.E = s.E;
     d.nu = s.nu;
     d.h = s.thickness;
+    detail::prepareShell(d);
     I.shells.push_back({{nodes[0].index, nodes[1].index, nodes[2].index, nodes[3].index}, d, s.rho});
     I.invalidate();
 }

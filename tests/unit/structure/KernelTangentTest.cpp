@@ -116,8 +116,25 @@ TEST(StructureKernels, ShellTangentMatchesFiniteDifferences) {
         cfg[k].r = {s.X[k][0] + u(rng), s.X[k][1] + u(rng), u(rng)};
         cfg[k].d = {u(rng), u(rng), 1.0 + u(rng)};
     }
+    prepareShell(s);
     EXPECT_LT(tangentError(cfg, [&](const NodeConfig* n, double* f, double* K) { shellEnergy(s, n, f, K); }),
               kFdTol);
+    // The fast quadratic-strain evaluation equals the directly written, AD-differentiated energy.
+    std::vector<double> f1(24), K1(576), f2(24), K2(576);
+    const double e1 = shellEnergy(s, cfg.data(), f1.data(), K1.data());
+    const double e2 = shellEnergyAD(s, cfg.data(), f2.data(), K2.data());
+    EXPECT_NEAR(e1, e2, 1e-12 * std::abs(e2));
+    double fmax = 0.0, kmax = 0.0, df = 0.0, dk = 0.0;
+    for (int i = 0; i < 24; ++i) {
+        fmax = std::max(fmax, std::abs(f2[i]));
+        df = std::max(df, std::abs(f1[i] - f2[i]));
+    }
+    for (int i = 0; i < 576; ++i) {
+        kmax = std::max(kmax, std::abs(K2[i]));
+        dk = std::max(dk, std::abs(K1[i] - K2[i]));
+    }
+    EXPECT_LT(df / fmax, 1e-12);  // same arithmetic up to round-off
+    EXPECT_LT(dk / kmax, 1e-12);
 }
 
 TEST(StructureKernels, ConstraintTangentsMatchFiniteDifferences) {

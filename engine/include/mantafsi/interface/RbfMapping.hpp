@@ -18,11 +18,17 @@ struct RbfMappingOptions {
     /// Support radius, m. Zero selects the automatic rule below; a positive value is used as given.
     double supportRadius = 0.0;
     /// Automatic rule, part 1: r_support >= supportFactor * (mean nearest-neighbour spacing of the
-    /// source points). Four spacings give each source several neighbours in every direction.
-    double supportFactor = 4.0;
+    /// source points). With the support a fixed multiple of the spacing the interpolation is
+    /// "stationary": interior errors fall like h^2 but errors next to the cloud's edges level off
+    /// at a size that shrinks as the factor grows (about 4x from 4 to 8 spacings on a plate, see
+    /// tests/verification/interface); 8 keeps the edge error small and, for the O(100) structural
+    /// points of a case, costs nothing.
+    double supportFactor = 8.0;
     /// Automatic rule, part 2: r_support is enlarged until every target point has at least this
     /// many source points strictly inside its support (so no target relies on the polynomial only).
-    int minSourcesPerTarget = 4;
+    /// 16 covers the points of about four beam nodes with four offset points each: the mean
+    /// spacing of offset points measures the section, not the node spacing along the beam.
+    int minSourcesPerTarget = 16;
     /// A principal axis of the centred source coordinates whose singular value is below
     /// flatnessTolerance * (largest singular value) is dropped from the linear polynomial
     /// (coplanar or collinear interfaces). Relative, dimensionless.

@@ -1,0 +1,5 @@
+mantafsi_test(interface_verification_tests
+    SOURCES RbfMappingConvergenceTest.cpp AddedMassModelProblemTest.cpp
+    LIBS mantafsi_interface
+    LABELS verification
+    TIMEOUT 60)

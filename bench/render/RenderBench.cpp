@@ -1,7 +1,8 @@
 // Render time of a baseline-sized snapshot (SPEC §8.1: 1200 panels; a 2·10⁴-particle wake;
 // a Q grid around the wake) at 1024 × 768, each layer alone and all combined.
-// Goal (issue 7): under 2 s on one core. Run with LP_NUM_THREADS=1 (llvmpipe's rasteriser
-// threads) and taskset -c 0 for the one-core figure.
+// Goal (issue 7): under 2 s on one core. For the one-core figure run with LP_NUM_THREADS=0
+// (llvmpipe rasterises in the calling thread) and taskset -c 0; CPU time is that of the
+// whole process (all threads), so it is the one-core cost even on a loaded machine.
 // Set MANTAFSI_BENCH_PNG_DIR to also write the pictures, the snapshot file and the VTK files there.
 
 #include <benchmark/benchmark.h>
@@ -181,11 +182,11 @@ void BM_RenderCombined(benchmark::State& s) {
     run(s, render::kLayerSurface | render::kLayerParticles | render::kLayerQ);
 }
 
-BENCHMARK(BM_RenderSurface)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RenderParticles)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RenderQ)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RenderSlice)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RenderCombined)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderSurface)->Arg(1)->Arg(2)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderParticles)->Arg(1)->Arg(2)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderQ)->Arg(1)->Arg(2)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderSlice)->Arg(1)->Arg(2)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderCombined)->Arg(1)->Arg(2)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 
 void BM_SampleQNarrowBand(benchmark::State& state) {
     const auto rs = rings();
@@ -201,7 +202,7 @@ void BM_SampleQNarrowBand(benchmark::State& state) {
     state.counters["active_points"] = static_cast<double>(active);
     state.counters["grid_points"] = static_cast<double>(total);
 }
-BENCHMARK(BM_SampleQNarrowBand)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SampleQNarrowBand)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 
 void BM_ExtractQIsosurface(benchmark::State& state) {
     const auto& snap = baseline();
@@ -213,7 +214,7 @@ void BM_ExtractQIsosurface(benchmark::State& state) {
     }
     state.counters["triangles"] = static_cast<double>(tris);
 }
-BENCHMARK(BM_ExtractQIsosurface)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExtractQIsosurface)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

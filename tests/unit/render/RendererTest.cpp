@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "mantafsi/render/Image.hpp"
+#include "mantafsi/render/MarchingCubes.hpp"
 #include "mantafsi/render/OffscreenContext.hpp"
 #include "mantafsi/render/RenderError.hpp"
 #include "mantafsi/render/Renderer.hpp"
@@ -275,6 +276,32 @@ Snapshot combinedSnapshot() {
     };
     s.grid = snapshot::sampleQCriterion(s.particles, grad, {.spacing = 0.02, .bandCores = 4.0});
     return s;
+}
+
+TEST(Renderer, QIsosurfaceOfTheRingTubeHasOutwardNormalsAndTheExactRadius) {
+    const Snapshot s = combinedSnapshot();
+    const TriangleMesh m = extractIsosurface(qView(*s.grid), 1.0);
+    ASSERT_FALSE(m.triangles.empty());
+    // Tube radius where Q = Ω² = 1: d = c·√ln 3 with c = 0.08 m.
+    const double tube = 0.08 * std::sqrt(std::log(3.0));
+    double worstRadius = 0.0;
+    for (std::size_t v = 0; v < m.positions.size(); ++v) {
+        const Vec3& p = m.positions[v];
+        const double rho = std::hypot(p.y, p.z);
+        const Vec3 centreLine{2.0, 0.6 * p.y / rho, 0.6 * p.z / rho};
+        // Normals point out of the tube, towards lower Q.
+        ASSERT_GT(dot(m.normals[v], normalized(p - centreLine)), 0.9) << "vertex " << v;
+        worstRadius = std::max(worstRadius, std::abs(norm(p - centreLine) - tube));
+    }
+    // Linear interpolation of Q = 9·exp(−2d²/c²) along a tetrahedron edge of length up to √3·h
+    // (h = 0.02 m) misplaces the level set by about (3h²/8)·|Q''/Q'| ≈ 0.3 h at d = 0.084 m;
+    // half a cell bounds it.
+    EXPECT_LT(worstRadius, 0.5 * 0.02);
+    const double exactArea = 4.0 * std::numbers::pi * std::numbers::pi * 0.6 * tube;
+    std::printf("Q ring tube: %zu triangles, area %.5f m^2 vs exact %.5f m^2, worst radial error %.4f m\n",
+                m.triangles.size(), m.area(), exactArea, worstRadius);
+    // The radius error above (≤ 7 % of the tube radius at worst, less on average) carries into the area.
+    EXPECT_NEAR(m.area(), exactArea, 0.05 * exactArea);
 }
 
 TEST(Renderer, SameInputsGiveIdenticalBytes) {

@@ -66,6 +66,11 @@ PanelShape makePanelShape(const Vec3& p0, const Vec3& p1, const Vec3& p2, const 
         }
         s.projected[i] = s.node[i] - s.normal * dot(s.node[i] - s.centroid, s.normal);
     }
+    Real warp = 0.0;
+    for (int i = 0; i < 4; ++i) {
+        warp = std::max(warp, norm(s.node[i] - s.projected[i]));
+    }
+    s.planar = warp <= 1e-12 * s.diameter;
     return s;
 }
 
@@ -98,7 +103,9 @@ void panelPotentials(const PanelShape& panel, const Vec3& P, Real farFieldRatio,
     // distance from P's projection to edge e (positive inside) and Ω the signed solid angle.
     const Vec3& n = panel.normal;
     const Real z = dot(r, n);
-    const Real omega = polygonSolidAngle(panel.projected, panel.triangle, P);
+    // A planar panel's projection is the panel itself: reuse the doublet's solid angle.
+    const Real omega = panel.planar ? 4.0 * std::numbers::pi * doubletPhi
+                                    : polygonSolidAngle(panel.projected, panel.triangle, P);
     const int ne = edgeCount(panel);
     Real sum = 0.0;
     for (int e = 0; e < ne; ++e) {

@@ -36,6 +36,7 @@ struct PanelShape {
     Real area = 0.0;                  ///< Panel area |(p2 − p0) × (p3 − p1)| / 2, m².
     Real diameter = 0.0;              ///< Largest corner-to-corner distance, m.
     bool triangle = false;            ///< True when p3 == p2.
+    bool planar = false;              ///< Corners within 1e-12 diameters of the mean plane.
 };
 
 /// No far-field approximation: always use the exact near-field formulas.

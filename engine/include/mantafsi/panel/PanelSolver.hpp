@@ -152,8 +152,8 @@ public:
     int wakeRowCount() const { return static_cast<int>(rowMu_.size()); }
     /// Number of trailing-edge segments (wake panels per row).
     int wakeSegmentCount() const { return static_cast<int>(te_.size()); }
-    /// Corner nodes (m, inertial) and strength (m²/s) of free wake panel (row, segment);
-    /// row 0 is the newest.
+    /// Geometry (m, inertial) of free wake panel (row, segment); row 0 is the newest, its
+    /// upstream edge is the end of the body-fixed Kutta row.
     PanelShape wakePanel(int row, int segment) const;
     /// Strength of free wake panel (row, segment), m²/s.
     Real wakeMu(int row, int segment) const { return rowMu_[row][segment]; }

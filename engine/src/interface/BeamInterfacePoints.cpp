@@ -99,6 +99,12 @@ BeamInterfacePoints makeBeamInterfacePoints(std::span<const NodeFrame> nodes,
                      [](const Beam& a, const Beam& b) { return a.length() > b.length(); });
 
     int budget = std::max(options.targetPointCount, 0) / perNode;
+    if (budget == 0) {
+        throw std::invalid_argument("makeBeamInterfacePoints: targetPointCount " +
+                                    std::to_string(options.targetPointCount) + " is below the " +
+                                    std::to_string(perNode) +
+                                    " points placed per node; ask for more points");
+    }
     std::vector<int> alloc(beams.size(), 0);
     // Ends first: one node per beam, then the second end.
     for (int pass = 1; pass <= 2; ++pass) {

@@ -229,6 +229,9 @@ TEST(BeamInterfacePoints, BadInputIsRejected) {
     EXPECT_THROW(makeBeamInterfacePoints(s.nodes, s.beam, none), std::invalid_argument);
     const std::vector<int> shortIds(3, 0);
     EXPECT_THROW(makeBeamInterfacePoints(s.nodes, shortIds, baseline()), std::invalid_argument);
+    BeamPointOptions tooFew = baseline();
+    tooFew.targetPointCount = 3;
+    EXPECT_THROW(makeBeamInterfacePoints(s.nodes, s.beam, tooFew), std::invalid_argument);
 }
 
 }  // namespace

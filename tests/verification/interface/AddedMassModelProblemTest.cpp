@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -41,7 +42,7 @@ struct ModelProblem {
     VectorXd force(double time) const {
         VectorXd f(ms.rows());
         for (Eigen::Index i = 0; i < f.size(); ++i) {
-            f(i) = std::sin(2.0 * M_PI * (1.0 + static_cast<double>(i)) * time);  // N
+            f(i) = std::sin(2.0 * std::numbers::pi * (1.0 + static_cast<double>(i)) * time);  // N
         }
         return f;
     }
@@ -83,7 +84,7 @@ VectorXd toEigen(const std::vector<double>& v) {
 
 ModelProblem oneDof(double ratio) {
     const double ms = 1.0;                      // kg
-    const double k = ms * std::pow(2.0 * M_PI, 2);  // N/m: 1 Hz in vacuo
+    const double k = ms * std::pow(2.0 * std::numbers::pi, 2);  // N/m: 1 Hz in vacuo
     return {MatrixXd::Constant(1, 1, ms), MatrixXd::Constant(1, 1, ratio * ms),
             MatrixXd::Constant(1, 1, k)};
 }

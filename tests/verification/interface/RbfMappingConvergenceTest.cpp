@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -16,7 +17,7 @@ namespace {
 
 // Plate 0.6 m (span y) x 0.3 m (chord x); a smooth bending + twist deflection w(x, y) in z, m.
 double bending(double x, double y) {
-    return 0.02 * (1.0 - std::cos(M_PI * y / 1.2)) * (1.0 + 0.5 * std::sin(2.0 * x + 0.3)) +
+    return 0.02 * (1.0 - std::cos(std::numbers::pi * y / 1.2)) * (1.0 + 0.5 * std::sin(2.0 * x + 0.3)) +
            0.01 * x * y;
 }
 

@@ -17,7 +17,9 @@ struct NodeFrame {
     Vec3 sectionZ;  ///< Unit section axis z (orthogonal to sectionY and the beam), inertial frame.
 };
 
-/// Where the interface points sit around a node and how many there are.
+/// Where the interface points sit around a node and how many there are. Use both offsets: with
+/// only one the points of a straight beam are coplanar, the mapping then drops the normal
+/// polynomial axis, and rotations out of that plane are no longer reproduced exactly.
 struct BeamPointOptions {
     /// Requested number of interface points (SPEC §5 baseline 80). The generator selects
     /// floor(targetPointCount / pointsPerNode) nodes; fewer points result when the beams have
@@ -49,7 +51,8 @@ int pointsPerNode(const BeamPointOptions& options);
 /// Nodes are shared among beams in proportion to their arc length so that the node spacing is
 /// as even as possible (each beam keeps its two end nodes when it gets two or more), and within a
 /// beam the nodes nearest to evenly spaced arc-length stations are taken.
-/// Throws std::invalid_argument for mismatched sizes, no points per node or no nodes.
+/// Throws std::invalid_argument for mismatched sizes, no nodes, no points per node, or a
+/// targetPointCount below pointsPerNode.
 BeamInterfacePoints makeBeamInterfacePoints(std::span<const NodeFrame> nodes,
                                             std::span<const int> beamOfNode,
                                             const BeamPointOptions& options);

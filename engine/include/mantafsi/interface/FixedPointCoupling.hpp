@@ -13,8 +13,18 @@ namespace mantafsi::coupling {
 enum class CouplingScheme {
     Explicit,            ///< One pass per step, no convergence check is enforced (comparison only).
     ConstantRelaxation,  ///< Block Gauss–Seidel, d^{k+1} = d^k + omega0 r^k (omega0 = 1: plain).
-    Aitken,              ///< Dynamic relaxation (Küttler & Wall 2008), see CouplingSettings.
-    IqnIls,              ///< Interface quasi-Newton, least-squares Jacobian (Degroote et al. 2009).
+    /// Dynamic relaxation (Küttler & Wall 2008): d^{k+1} = d^k + omega^k r^k with
+    /// omega^k = -omega^{k-1} r^{k-1}.(r^k - r^{k-1}) / |r^k - r^{k-1}|^2, |omega^k| <= omegaMax;
+    /// the first iteration of each step uses the AitkenStart rule. The older residual r^{k-1}
+    /// in the numerator is what makes the factor exact (1/(1 - lambda)) for an affine map of
+    /// slope lambda; SPEC §5 prints r^k there, which would give 1/(1 - lambda) - omega^{k-1}.
+    Aitken,
+    /// Interface quasi-Newton with a least-squares inverse Jacobian (Degroote et al. 2009):
+    /// V = [r^{i+1} - r^i], W = [d~^{i+1} - d~^i] (this step's columns, then those of the last
+    /// reuseSteps steps, newest first, QR2-filtered); alpha = argmin |V alpha + r^k|,
+    /// d^{k+1} = d~^k + W alpha. Without any column (first iteration of the first step, or
+    /// reuseSteps = 0) it relaxes with omega0.
+    IqnIls,
 };
 
 /// Extrapolation of the step's first guess d^0 from the converged d of earlier steps

@@ -1,0 +1,1 @@
+mantafsi_bench(interface_bench SOURCES MappingBench.cpp LIBS mantafsi_interface)

@@ -244,6 +244,16 @@ int main(int argc, char** argv) {
                              std::filesystem::path(dir) / (std::string("baseline_") + name + ".png"));
         }
     }
+    if (const char* dir = std::getenv("MANTAFSI_BENCH_PNG_DIR")) {
+        // The slice evaluated from the particles alone (no sampled grid).
+        snapshot::Snapshot particlesOnly = baseline();
+        particlesOnly.grid.reset();
+        RenderOptions o;
+        o.layers = render::kLayerSlice | render::kLayerSurface;
+        o.slice.position = 0.9;
+        render::writePng(render::renderSnapshot(particlesOnly, o),
+                         std::filesystem::path(dir) / "baseline_slice_from_particles.png");
+    }
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
     return 0;

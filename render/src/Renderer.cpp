@@ -13,6 +13,7 @@
 #include "mantafsi/render/BitmapFont.hpp"
 #include "mantafsi/render/MarchingCubes.hpp"
 #include "mantafsi/render/OffscreenContext.hpp"
+#include "mantafsi/render/ParticleVorticity.hpp"
 #include "mantafsi/render/RenderError.hpp"
 #include "mantafsi/render/SnapshotFile.hpp"
 
@@ -273,12 +274,16 @@ Scene buildScene(const Snapshot& s, const RenderOptions& o, std::vector<ColourBa
     }
     if ((o.layers & kLayerParticles) && s.particles.particleCount() > 0) {
         const auto& pf = s.particles;
-        const bool byW = o.particleColour == ParticleColour::VorticityMagnitude && !pf.vorticityMagnitude.empty();
+        const bool byW = o.particleColour == ParticleColour::VorticityMagnitude;
+        std::vector<double> wMag = pf.vorticityMagnitude;
+        if (byW && wMag.empty()) {
+            for (const Vec3& w : vorticityFromParticles(pf, pf.position, mirror)) wMag.push_back(norm(w));
+        }
         for (int copy = 0; copy < (mirror ? 2 : 1); ++copy) {
             for (std::size_t i = 0; i < pf.particleCount(); ++i) {
                 sc.particlePos.push_back(copy ? mirrorPoint(pf.position[i]) : pf.position[i]);
                 sc.particleRadius.push_back(o.particleScale * pf.coreRadius[i]);
-                sc.particleValue.push_back(byW ? pf.vorticityMagnitude[i] : norm(pf.alpha[i]));
+                sc.particleValue.push_back(byW ? wMag[i] : norm(pf.alpha[i]));
                 sc.bounds.add(sc.particlePos.back(), sc.particleRadius.back());
             }
         }
@@ -316,44 +321,65 @@ Scene buildScene(const Snapshot& s, const RenderOptions& o, std::vector<ColourBa
         }
     }
     if (o.layers & kLayerSlice) {
-        if (!s.grid || s.grid->vorticity.empty()) {
-            throw RenderError("layer 'slice' needs sampled vorticity in the snapshot (snapshot.grid.vorticity)");
+        const bool fromGrid = s.grid && !s.grid->vorticity.empty();
+        if (!fromGrid && s.particles.particleCount() == 0) {
+            throw RenderError("layer 'slice' needs sampled vorticity (snapshot.grid.vorticity) or particles");
         }
-        const GridField& g = *s.grid;
         const int n = o.slice.normalAxis;
         if (n < 0 || n > 2) {
             throw RenderError("slice.normalAxis = " + std::to_string(n) + " must be 0 (x), 1 (y) or 2 (z)");
         }
         const int u = (n + 1) % 3, v = (n + 2) % 3;
         sc.sliceAxes = {std::min(u, v), std::max(u, v), n};
-        const Vec3 hi = g.upperCorner();
-        auto range = [&](int a) {
-            double lo = g.origin[a], top = hi[a];
-            if (mirror && a == 1) lo = std::min(lo, -top);
-            return std::array<double, 2>{lo, top};
-        };
-        const auto ru = range(sc.sliceAxes[0]);
-        const auto rv = range(sc.sliceAxes[1]);
-        const auto rn = range(n);
-        sc.slicePos = o.slice.position.value_or(0.5 * (rn[0] + rn[1]));
-        sc.sliceNu = std::clamp(static_cast<int>(std::lround((ru[1] - ru[0]) / g.spacing[sc.sliceAxes[0]])), 1, kSliceMaxSteps);
-        sc.sliceNv = std::clamp(static_cast<int>(std::lround((rv[1] - rv[0]) / g.spacing[sc.sliceAxes[1]])), 1, kSliceMaxSteps);
-        sc.sliceU0 = ru[0];
-        sc.sliceV0 = rv[0];
-        sc.sliceDu = (ru[1] - ru[0]) / sc.sliceNu;
-        sc.sliceDv = (rv[1] - rv[0]) / sc.sliceNv;
-        const int comp = o.slice.quantity == SliceQuantity::X ? 0 : o.slice.quantity == SliceQuantity::Y ? 1 : 2;
+        // The plane covers the grid, or else the particles padded by the kernel's reach; its
+        // resolution is the grid spacing, or else half the median core radius.
+        Bounds region;
+        Vec3 step;
+        if (fromGrid) {
+            region.add(s.grid->origin);
+            region.add(s.grid->upperCorner());
+            step = s.grid->spacing;
+        } else {
+            std::vector<double> cores = s.particles.coreRadius;
+            const double epsMax = *std::max_element(cores.begin(), cores.end());
+            std::nth_element(cores.begin(), cores.begin() + static_cast<std::ptrdiff_t>(cores.size() / 2), cores.end());
+            for (const Vec3& x : s.particles.position) region.add(x, kVorticityCutoffCores * epsMax);
+            const double h = 0.5 * cores[cores.size() / 2];
+            step = {h, h, h};
+        }
+        if (mirror) {
+            const Bounds half = region;
+            region.add(mirrorPoint(half.lo));
+            region.add(mirrorPoint(half.hi));
+        }
+        sc.slicePos = o.slice.position.value_or(region.centre()[n]);
+        const int au = sc.sliceAxes[0], av = sc.sliceAxes[1];
+        sc.sliceNu = std::clamp(static_cast<int>(std::lround((region.hi[au] - region.lo[au]) / step[au])), 1, kSliceMaxSteps);
+        sc.sliceNv = std::clamp(static_cast<int>(std::lround((region.hi[av] - region.lo[av]) / step[av])), 1, kSliceMaxSteps);
+        sc.sliceU0 = region.lo[au];
+        sc.sliceV0 = region.lo[av];
+        sc.sliceDu = (region.hi[au] - region.lo[au]) / sc.sliceNu;
+        sc.sliceDv = (region.hi[av] - region.lo[av]) / sc.sliceNv;
+        std::vector<Vec3> points;
         for (int jv = 0; jv <= sc.sliceNv; ++jv) {
             for (int iu = 0; iu <= sc.sliceNu; ++iu) {
                 Vec3 p;
-                p[sc.sliceAxes[0]] = sc.sliceU0 + iu * sc.sliceDu;
-                p[sc.sliceAxes[1]] = sc.sliceV0 + jv * sc.sliceDv;
+                p[au] = sc.sliceU0 + iu * sc.sliceDu;
+                p[av] = sc.sliceV0 + jv * sc.sliceDv;
                 p[n] = sc.slicePos;
-                const Vec3 w = vorticityAt(s, p);
-                sc.sliceValue.push_back(o.slice.quantity == SliceQuantity::Magnitude ? norm(w) : w[comp]);
+                points.push_back(p);
                 sc.bounds.add(p);
             }
         }
+        std::vector<Vec3> w;
+        if (fromGrid) {
+            w.reserve(points.size());
+            for (const Vec3& p : points) w.push_back(vorticityAt(s, p));
+        } else {
+            w = vorticityFromParticles(s.particles, points, mirror);
+        }
+        const int comp = o.slice.quantity == SliceQuantity::X ? 0 : o.slice.quantity == SliceQuantity::Y ? 1 : 2;
+        for (const Vec3& x : w) sc.sliceValue.push_back(o.slice.quantity == SliceQuantity::Magnitude ? norm(x) : x[comp]);
         sc.hasSlice = true;
         // A section is mostly empty flow; the 98th percentile there would saturate every
         // vortex core, so the slice's range runs to its largest value.

@@ -371,6 +371,39 @@ TEST(Renderer, RejectsBadRequestsWithAReason) {
     EXPECT_EQ(parseLayers("particles, q"), kLayerParticles | kLayerQ);
 }
 
+TEST(Renderer, SliceFromParticlesAloneShowsTheRingCores) {
+    // No grid: the slice evaluates the particles' Gaussian kernel sum. The plane x = 2 holds
+    // the ring, so the ring's cores are the brightest pixels and lie on the projected ring.
+    const Snapshot s = ringSnapshot(60, 0.6, 0.06);
+    RenderOptions o;
+    o.width = 300;
+    o.height = 300;
+    o.layers = kLayerSlice;
+    o.overlay = false;
+    o.supersample = 1;
+    o.slice.normalAxis = 0;
+    o.slice.position = 2.0;
+    o.camera = Camera{{6.0, 0.0, 0.0}, {2.0, 0.0, 0.0}, {0, 0, 1}, 30.0};
+    const Image img = renderSnapshot(s, o);
+    const Pinhole cam(*o.camera, o.width, o.height);
+    const Rgb top = colourAt(ColourMapKind::Viridis, 1.0);
+    int bright = 0;
+    int onRing = 0;
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            const std::uint8_t* p = img.pixel(x, y);
+            if (std::abs(p[0] - top.r) + std::abs(p[1] - top.g) + std::abs(p[2] - top.b) > 60) continue;
+            ++bright;
+            // Distance of the pixel from the projected ring (radius 0.6 m at depth 4 m).
+            const auto c = cam.pixel({2.0, 0.0, 0.0});
+            const auto e = cam.pixel({2.0, 0.0, 0.6});
+            const double ringPx = std::abs(e[1] - c[1]);
+            if (std::abs(std::hypot(x + 0.5 - c[0], y + 0.5 - c[1]) - ringPx) < 0.06 / 0.6 * ringPx) ++onRing;
+        }
+    EXPECT_GT(bright, 20);
+    EXPECT_EQ(onRing, bright);
+}
+
 TEST(Renderer, RendersTheLargestImageSize) {
     RenderOptions o;
     o.width = kMaxImageSize;

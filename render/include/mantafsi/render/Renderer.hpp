@@ -19,7 +19,7 @@ enum Layer : unsigned {
     kLayerSurface = 1u,    ///< The body surface, shaded, optionally coloured by C_p.
     kLayerParticles = 2u,  ///< Wake particles as shaded spheres sized by core radius.
     kLayerQ = 4u,          ///< Q-criterion isosurface coloured by streamwise vorticity ω_x.
-    kLayerSlice = 8u,      ///< A vorticity slice on an axis-aligned plane.
+    kLayerSlice = 8u,      ///< A vorticity slice on an axis-aligned plane (grid, else particles).
 };
 
 /// The layer set of a comma-separated list of "surface", "particles", "q", "slice" (spaces
@@ -28,7 +28,7 @@ unsigned parseLayers(std::string_view list);
 
 /// What colours the particles.
 enum class ParticleColour {
-    VorticityMagnitude,  ///< |ω(x_i)|, 1/s (falls back to |α| when the snapshot has none).
+    VorticityMagnitude,  ///< |ω(x_i)|, 1/s (from the particles' kernel sum when the snapshot has none).
     Strength,            ///< |α_i|, m³/s.
 };
 
@@ -40,10 +40,11 @@ enum class SliceQuantity {
     Z,          ///< ω_z, 1/s.
 };
 
-/// An axis-aligned slice plane.
+/// An axis-aligned slice plane. Values come from the sampled grid's vorticity (trilinear) when
+/// the snapshot has it, else from the particles' Gaussian kernel sum (ParticleVorticity.hpp).
 struct SlicePlane {
     int normalAxis = 1;                  ///< 0 = x, 1 = y, 2 = z.
-    std::optional<double> position;      ///< Plane coordinate, m; empty = middle of the grid.
+    std::optional<double> position;      ///< Plane coordinate, m; empty = middle of the data.
     SliceQuantity quantity = SliceQuantity::Magnitude;  ///< What is shown.
 };
 

@@ -213,5 +213,59 @@ TEST(PanelSolver, InducedVelocityAroundASphereMatchesTheDipoleFlow) {
     EXPECT_LT(norm(ui[0]), kInteriorTolerance);
 }
 
+// Runs 8 heaving steps and converts all but the newest 2 wake rows into particles.
+WakeParticles heaveAndConvert(const geometry::SurfaceMesh& mesh, bool includeImage) {
+    PanelSolver s(mesh, PanelOptions{});
+    StepInput in;
+    in.freeStream = {1.0, 0.0, 0.0};
+    in.dt = 0.1;
+    const WakeVelocityFunction uniform = [](std::span<const Vec3> p, std::span<Vec3> u) {
+        for (std::size_t k = 0; k < p.size(); ++k) {
+            u[k] = {1.0, 0.0, 0.0};
+        }
+    };
+    std::vector<Vec3> nodes = mesh.nodes;
+    for (int step = 0; step < 8; ++step) {
+        const double h = 0.1 * std::sin(0.8 * step);
+        for (std::size_t k = 0; k < nodes.size(); ++k) {
+            nodes[k] = mesh.nodes[k] + Vec3{0.0, 0.0, h};
+        }
+        s.setNodePositions(nodes);
+        std::vector<Vec3> vb(static_cast<std::size_t>(s.panelCount()),
+                             Vec3{0.0, 0.0, 0.8 * std::cos(0.8 * step)});
+        in.panelVelocity = vb;
+        const StepResult r = s.solve(in);
+        s.acceptStep(r, in.dt, uniform);
+    }
+    return s.convertOldestWakeRows(2, 0.05, includeImage);
+}
+
+TEST(PanelSolver, MirroredWakeParticlesMatchThoseOfTheExplicitFullMesh) {
+    const auto half = testing::rectangularWing(1.0, 2.0, 0.08, 6, 4, true);
+    const WakeParticles ph = heaveAndConvert(half, true);
+    const WakeParticles pf = heaveAndConvert(testing::mirrorToFull(half), false);
+    auto induced = [](const WakeParticles& w, const Vec3& x) {
+        Vec3 u{};
+        for (std::size_t q = 0; q < w.position.size(); ++q) {
+            const Vec3 r = x - w.position[q];
+            u += cross(w.alpha[q], r) * (1.0 / (4.0 * std::numbers::pi * std::pow(norm(r), 3)));
+        }
+        return u;
+    };
+    Vec3 th{}, tf{};
+    for (const Vec3& a : ph.alpha) {
+        th += a;
+    }
+    for (const Vec3& a : pf.alpha) {
+        tf += a;
+    }
+    // Same discrete wake up to round-off in the solves (the image rows coincide pairwise at y = 0).
+    constexpr double kMirrorTolerance = 1e-9;
+    EXPECT_LT(norm(th - tf), kMirrorTolerance);
+    for (const Vec3 x : {Vec3{2.0, 0.5, 0.8}, Vec3{1.5, -1.2, -0.4}}) {
+        EXPECT_LT(norm(induced(ph, x) - induced(pf, x)), kMirrorTolerance);
+    }
+}
+
 }  // namespace
 }  // namespace mantafsi::panel

@@ -45,12 +45,14 @@ void VortexSolver::rates(Real t, const ExternalVelocity& external) {
     const std::size_t n = particles_.size();
     const bool stretch = options_.stretching != StretchingScheme::None;
     const FieldRequest req{true, stretch, false};
+    // Without convection and stretching (pure diffusion) no Biot-Savart field is needed at all.
+    const FieldRequest evalReq{options_.convection, stretch, false};
     field_.reset(n, req);
     for (int c = 0; c < 3; ++c) {
         dx_[c].assign(n, 0.0);
         da_[c].assign(n, 0.0);
     }
-    fast_.evaluateSelf(particles_, req, field_, options_.viscosity, &da_[0], &da_[1], &da_[2]);
+    fast_.evaluateSelf(particles_, evalReq, field_, options_.viscosity, &da_[0], &da_[1], &da_[2]);
     if (external) {
         externalField_.reset(n, {true, true, false});
         external(t, particles_.points(), externalField_);

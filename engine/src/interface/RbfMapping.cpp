@@ -178,6 +178,13 @@ RbfMapping::RbfMapping(std::span<const Vec3> sources, std::span<const Vec3> targ
     Eigen::SparseMatrix<double> evaluation(nt, ns);
     evaluation.setFromTriplets(evalTriplets.begin(), evalTriplets.end());
     impl_->phi = qt * projector + evaluation * coefficients;
+    // Polynomial consistency: Phi Qs = Qt holds exactly in exact arithmetic, but the round-off of
+    // (I - Qs P) x for a linear x is amplified by cond(M), which grows with (r_support /
+    // spacing)^k (a 10x larger support cost 1e-5 relative error in linear reproduction). Adding
+    // (Qt - Phi Qs) P restores Phi Qs = Qt to round-off; since P Qs = I it equals adding
+    // A_t M^-1 (I - Qs P) Qs P, i.e. zero, so the mapping itself is unchanged.
+    const Matrix defect = qt - impl_->phi * qs;
+    impl_->phi += defect * projector;
 }
 
 RbfMapping::~RbfMapping() = default;

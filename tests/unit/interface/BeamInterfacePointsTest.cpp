@@ -14,7 +14,7 @@ namespace mantafsi::coupling {
 namespace {
 
 // Round-off tolerance relative to the displacement/force scale (see RbfMappingTest).
-constexpr double kRoundOff = 1e-11;
+constexpr double kRoundOff = 1e-12;
 
 Vec3 rotate(const Vec3& axis, double angle, const Vec3& v) {
     return std::cos(angle) * v + std::sin(angle) * cross(axis, v) +

@@ -10,10 +10,10 @@
 namespace mantafsi::coupling {
 namespace {
 
-// Round-off tolerance relative to the field magnitude: Phi is assembled from an LDLT solve of a
-// well-conditioned (condition ~1e3..1e5) RBF system and a least-squares projector, so errors of
-// a few hundred ulps are expected; 1e-11 leaves margin without hiding an O(h) error.
-constexpr double kRoundOff = 1e-11;
+// Round-off tolerance relative to the field magnitude: Phi is assembled from an LDLT solve, a
+// least-squares projector and a polynomial-consistency correction; observed errors are a few
+// 1e-15, and 1e-12 leaves margin without hiding any interpolation (O(h^2)) error.
+constexpr double kRoundOff = 1e-12;
 
 std::vector<Vec3> randomCloud(int n, Vec3 lo, Vec3 hi, unsigned seed) {
     std::mt19937 gen(seed);
@@ -92,6 +92,26 @@ TEST(RbfMapping, RigidTranslationsAndRotationsAreReproducedToRoundOff) {
         }
         EXPECT_LT(err, kRoundOff * maxNorm(xs)) << "rotation " << angle << " rad";
     }
+}
+
+TEST(RbfMapping, LinearFieldsStayExactWithAVeryLargeSupport) {
+    // r_support = 10 m over a 0.6 m cloud: the RBF system is badly conditioned, yet rigid and
+    // linear fields are still reproduced to round-off (polynomial-consistency correction).
+    const Clouds c;
+    RbfMappingOptions options;
+    options.supportRadius = 10.0;
+    const RbfMapping map(c.structure, c.fluid, options);
+    std::vector<Vec3> xs;
+    for (const auto& p : c.structure) {
+        xs.push_back({p.x + 2.0 * p.y, p.z, 1.0 - p.y});
+    }
+    const auto h = map.mapConsistent(xs);
+    double err = 0.0;
+    for (std::size_t i = 0; i < h.size(); ++i) {
+        const Vec3& t = c.fluid[i];
+        err = std::max(err, norm(h[i] - Vec3{t.x + 2.0 * t.y, t.z, 1.0 - t.y}));
+    }
+    EXPECT_LT(err, kRoundOff * maxNorm(xs));
 }
 
 TEST(RbfMapping, VirtualWorkIsEqualForRandomLoads) {

@@ -44,7 +44,13 @@ struct RbfMappingOptions {
 /// positive-definite system, factorised once by SimplicialLDLT). The whole chain is linear in
 /// the source values, so it is assembled once into the evaluation matrix Phi (targets x
 /// sources), stored dense: the polynomial projection couples every source to every target.
-/// Memory: 8 * targetCount * sourceCount bytes (1200 x 80: 0.77 MB).
+/// Memory: 8 * targetCount * sourceCount bytes (1200 x 80: 0.77 MB). A final consistency
+/// correction keeps Phi Qs = Qt to round-off however ill-conditioned the RBF system is (large
+/// support radii); it does not change Phi in exact arithmetic.
+///
+/// Limitation: the automatic radius is one global value, so a target far from every source
+/// (e.g. a body panel when only the fin is flexible) enlarges it for all; map only the points that
+/// follow the structure, or give supportRadius.
 ///
 /// Guarantees: Phi reproduces constants exactly, and linear fields in the retained axes exactly
 /// (so rigid translations and rotations, which are linear in x, are reproduced to round-off when

@@ -436,6 +436,27 @@ void FastSummation::run(const SourcesView& src, const PointsView& tgt, const Fie
     const Real theta = options_.theta;
     std::vector<std::pair<int, int>> m2lPairs;
     std::vector<std::pair<int, int>> p2pPairs;
+    // One M2L costs ~3 C(p+6, 6) fused multiply-adds with gathers; one kernel pair ~20 of them
+    // (velocity + gradient, AVX2). Well-separated cell pairs with fewer particle pairs than that
+    // are summed directly, which is both cheaper and exact.
+    const int p = options_.order;
+    const double m2lCostInPairs = 3.0 * (p + 1) * (p + 2) * (p + 3) * (p + 4) * (p + 5) * (p + 6) / 720.0 / 20.0;
+    std::vector<int> descend;
+    auto pushDown = [&](int a, int b) {
+        descend.assign(1, a);
+        while (!descend.empty()) {
+            const int c = descend.back();
+            descend.pop_back();
+            const Cell& C = tTree.cells[c];
+            if (C.leaf()) {
+                p2pPairs.emplace_back(c, b);
+            } else {
+                for (int k = 0; k < C.childCount; ++k) {
+                    descend.push_back(C.child[k]);
+                }
+            }
+        }
+    };
     std::vector<std::pair<int, int>> stack;
     stack.emplace_back(0, 0);
     while (!stack.empty()) {
@@ -450,7 +471,14 @@ void FastSummation::run(const SourcesView& src, const PointsView& tgt, const Fie
         const Real gap = d - A.radius - B.radius;
         const Real core = std::max(B.epsMax, A.epsMax);
         if (A.radius + B.radius < theta * d && gap > rhoCut * core) {
-            if (far) {
+            if (!far) {
+                continue;
+            }
+            const double pairCount = static_cast<double>(A.end - A.begin) * static_cast<double>(B.end - B.begin);
+            if (pairCount < m2lCostInPairs) {
+                // Cheaper summed directly (exact kernel): hand the source cell to A's leaves.
+                pushDown(a, b);
+            } else {
                 m2lPairs.emplace_back(a, b);
             }
             continue;

@@ -23,9 +23,10 @@ struct FastSummationOptions {
     /// kernel by less than this (relative): it sets the near-field radius in core sizes (5.55 eps at
     /// the default 1e-6). Cells closer than that to each other are summed with the exact kernel.
     Real regularisationTolerance = 1e-6;
-    /// Below this many source-target pairs the direct sum is used (break-even measured with
-    /// bench/vortex on an AVX2 core).
-    double directBelowPairs = 4.0e6;
+    /// Below this many source-target pairs the direct sum is used. Break-even measured on one AVX2
+    /// core (velocity + gradient): ~9e6 pairs (N ~ 3000) for volume-filling particles with cores of
+    /// 1.5 spacings, ~4e6 for sheets.
+    double directBelowPairs = 1.0e7;
     /// When > 0, each evaluation also sums this many (evenly spaced) targets directly and reports
     /// the sampled relative RMS error of the fast result in stats().
     std::size_t errorSampleCount = 0;

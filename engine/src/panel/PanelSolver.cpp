@@ -118,6 +118,23 @@ void PanelSolver::setNodePositions(std::span<const Vec3> nodes) {
     updateGeometry();
 }
 
+std::vector<Vec3> PanelSolver::panelVelocityFromNodes(std::span<const Vec3> nodeVelocity) const {
+    MANTAFSI_ASSERT(static_cast<int>(nodeVelocity.size()) == nodeCount(),
+                    "got " << nodeVelocity.size() << " node velocities, mesh has " << nodeCount());
+    std::vector<Vec3> v(panels_.size());
+    for (std::size_t i = 0; i < panels_.size(); ++i) {
+        const auto& p = panels_[i];
+        if (shapes_[i].triangle) {
+            v[i] = (nodeVelocity[p[0]] + nodeVelocity[p[1]] + nodeVelocity[p[2]]) / 3.0;
+        } else {
+            v[i] = (nodeVelocity[p[0]] + nodeVelocity[p[1]] + nodeVelocity[p[2]] +
+                    nodeVelocity[p[3]]) /
+                   4.0;
+        }
+    }
+    return v;
+}
+
 bool PanelSolver::movedRigidly(Eigen::Matrix3d& rotation) const {
     // Kabsch (1976): best rotation R and translation t with x ≈ R X + t over all nodes.
     const std::size_t n = nodes_.size();

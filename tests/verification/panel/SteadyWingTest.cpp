@@ -1,5 +1,11 @@
 // Steady rectangular wing of aspect ratio 6 with a thin symmetric section: lift slope against the
 // converged flat-plate vortex-lattice value 4.21 /rad (issue 3, test 3).
+//
+// The pressure-integrated lift converges from below and more slowly than the circulation
+// (Kutta–Joukowski) lift: the suction peak on the 4 % section's small nose radius (≈ 0.002 c)
+// needs many chordwise panels. At the root strip the pressure/circulation lift ratio is 0.90,
+// 0.97 and 0.99 for 12, 24 and 48 panels per surface, while the circulation lift slope is
+// already within 0.3 % of its limit (≈ 4.31 /rad, +2.4 % over the flat plate: thickness).
 
 #include <cmath>
 #include <cstdio>

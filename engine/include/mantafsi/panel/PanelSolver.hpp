@@ -130,6 +130,12 @@ public:
     /// Current node positions, m, inertial frame.
     const std::vector<Vec3>& nodePositions() const { return nodes_; }
 
+    /// Kinematic velocity of each panel's collocation point (m/s, inertial) from node velocities
+    /// (m/s, inertial, one per mesh node): the mean of the panel's distinct corner velocities,
+    /// exact for rigid motion of planar quadrilaterals with the centroid at the corner mean and a
+    /// second-order approximation otherwise.
+    std::vector<Vec3> panelVelocityFromNodes(std::span<const Vec3> nodeVelocity) const;
+
     /// Collocation point (area centroid) of panel i, m, inertial frame.
     Vec3 centroid(int i) const { return {cx_[i], cy_[i], cz_[i]}; }
     /// Unit outward normal of panel i, inertial frame.

@@ -66,6 +66,22 @@ void addPseDirect(const ParticleSet& p, Real nu, std::vector<Real>& dax, std::ve
     }
 }
 
+std::vector<Real> qCriterion(const FieldSamples& field) {
+    const std::size_t n = field.gradient[0].size();
+    MANTAFSI_ASSERT(n == field.size(), "gradient not evaluated: " << n << " of " << field.size() << " samples");
+    std::vector<Real> q(n, 0.0);
+    for (std::size_t k = 0; k < n; ++k) {
+        Real s = 0.0;
+        for (int i = 0; i < 3; ++i) {
+            for (int j = 0; j < 3; ++j) {
+                s += field.gradient[3 * i + j][k] * field.gradient[3 * j + i][k];
+            }
+        }
+        q[k] = -0.5 * s;
+    }
+    return q;
+}
+
 Real relativeRms(const std::vector<const std::vector<Real>*>& a, const std::vector<const std::vector<Real>*>& b) {
     MANTAFSI_ASSERT(a.size() == b.size(), "a.size() = " << a.size() << ", b.size() = " << b.size());
     long double num = 0.0L;

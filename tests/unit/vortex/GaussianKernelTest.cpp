@@ -104,5 +104,20 @@ TEST(GaussianKernel, FarFieldTendsToSingularBiotSavartAndVorticityToGaussian) {
     EXPECT_NEAR(out.vorticity[2][0], zeta, 1e-12 * zeta);
 }
 
+TEST(GaussianKernel, QCriterionIsPositiveInTheCoreOfASingleParticle) {
+    const Real p[3] = {0, 0, 0};
+    const Real a[3] = {0, 0, 1e-3};
+    const Real eps[1] = {0.1};
+    const Real t[3] = {0.01, 0.0, 0.0};
+    FieldSamples out;
+    out.reset(1, {true, true, false});
+    addDirect(oneSource(p, a, eps), {t, t + 1, t + 2, 1}, {true, true, false}, out);
+    // Near the centre the flow is a solid-body rotation about z with rate omega/2 ~ coef A alpha:
+    // Q = -1/2 (2 G_xy G_yx) = (coef A alpha_z)^2 > 0 to leading order.
+    const Real rate = 1e-3 * kernel::kInv4Pi / 1e-3 * kernel::regularisedA(0.1);
+    const auto q = qCriterion(out);
+    EXPECT_NEAR(q[0], rate * rate, 1e-2 * rate * rate);
+}
+
 }  // namespace
 }  // namespace mantafsi::vortex

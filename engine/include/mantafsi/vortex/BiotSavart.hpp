@@ -42,6 +42,10 @@ void addDirect(const SourcesView& sources, const PointsView& targets, const Fiel
 void addPseDirect(const ParticleSet& particles, Real nu, std::vector<Real>& dax, std::vector<Real>& day,
                   std::vector<Real>& daz);
 
+/// Q-criterion Q = 1/2 (|Omega|^2 - |S|^2) = -1/2 G_ij G_ji [1/s^2] at each sample, from the
+/// velocity gradient of `field` (which must hold the gradient; SPEC §3.3).
+std::vector<Real> qCriterion(const FieldSamples& field);
+
 /// Relative RMS difference sqrt(sum |a - b|^2 / sum |b|^2) over a group of arrays (b = reference).
 Real relativeRms(const std::vector<const std::vector<Real>*>& a, const std::vector<const std::vector<Real>*>& b);
 

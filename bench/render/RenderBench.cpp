@@ -34,9 +34,18 @@ snapshot::SurfaceField body() {
     snapshot::SurfaceField s;
     constexpr int kNx = 15, kNy = 40, kAround = 2 * kNx;
     constexpr double c = 1.6, b = 1.6, kJunction = 0.176, kPhi = 20.0 * kPi / 180.0;
-    auto xLE = [](double e) { return e < 0.176 ? 3.62023 * e * e + 0.23784 * e : 0.332543 * e * e + 0.329804 * e + 0.085654; };
-    auto xTE = [](double e) { return e < 0.176 ? -1.451844 * e * e + 0.050979 * e + 1.0 : 0.696544 * e * e - 1.036369 * e + 1.124825; };
-    auto thickness = [](double e) { return e < 0.176 ? 0.22 - (0.22 - 0.16) * e / 0.176 : 0.16 - (0.16 - 0.08) * (e - 0.176) / (1.0 - 0.176); };
+    auto xLE = [](double e) {
+        return e < 0.176 ? 3.62023 * e * e + 0.23784 * e
+                         : 0.332543 * e * e + 0.329804 * e + 0.085654;
+    };
+    auto xTE = [](double e) {
+        return e < 0.176 ? -1.451844 * e * e + 0.050979 * e + 1.0
+                         : 0.696544 * e * e - 1.036369 * e + 1.124825;
+    };
+    auto thickness = [](double e) {
+        return e < 0.176 ? 0.22 - (0.22 - 0.16) * e / 0.176
+                         : 0.16 - (0.16 - 0.08) * (e - 0.176) / (1.0 - 0.176);
+    };
     for (int j = 0; j <= kNy; ++j) {
         const double y = -b + 2.0 * b * j / kNy;
         const double e = std::min(std::abs(y) / b, 0.999);
@@ -46,14 +55,17 @@ snapshot::SurfaceField body() {
             const bool upper = i >= kNx;
             const int k = upper ? i - kNx : kNx - i;
             const double xc = 0.5 * (1.0 - std::cos(kPi * k / kNx));
-            const double yt = 5.0 * t * (0.2969 * std::sqrt(xc) - 0.1260 * xc - 0.3516 * xc * xc + 0.2843 * xc * xc * xc - 0.1036 * xc * xc * xc * xc);
+            const double yt = 5.0 * t *
+                              (0.2969 * std::sqrt(xc) - 0.1260 * xc - 0.3516 * xc * xc +
+                               0.2843 * xc * xc * xc - 0.1036 * xc * xc * xc * xc);
             Vec3 p{le + chord * xc, y, (upper ? 1.0 : -1.0) * yt * chord};
             Vec3 d;
             const double yr = kJunction * b;
             if (std::abs(y) > yr) {
                 // Rotate the fin about the x axis through the junction.
                 const double side = y > 0 ? 1.0 : -1.0, ly = std::abs(y) - yr;
-                const Vec3 q{p.x, side * (yr + ly * std::cos(kPhi) - p.z * std::sin(kPhi)), ly * std::sin(kPhi) + p.z * std::cos(kPhi)};
+                const Vec3 q{p.x, side * (yr + ly * std::cos(kPhi) - p.z * std::sin(kPhi)),
+                             ly * std::sin(kPhi) + p.z * std::cos(kPhi)};
                 d = q - p;
                 p = q;
             }
@@ -66,9 +78,11 @@ snapshot::SurfaceField body() {
             const int a = j * kAround + i, n = j * kAround + (i + 1) % kAround;
             s.panels.push_back({a, n, n + kAround, a + kAround});
             const bool upper = i >= kNx;
-            const double xc = 0.5 * (1.0 - std::cos(kPi * (upper ? i - kNx + 0.5 : kNx - i - 0.5) / kNx));
+            const double xc =
+                0.5 * (1.0 - std::cos(kPi * (upper ? i - kNx + 0.5 : kNx - i - 0.5) / kNx));
             // Suction peak behind the leading edge on the upper side, stagnation at the nose.
-            s.cp.push_back(upper ? 1.0 - 2.2 * std::exp(-xc / 0.15) - 0.5 * (1.0 - xc) + 0.6 * std::exp(-xc / 0.01)
+            s.cp.push_back(upper ? 1.0 - 2.2 * std::exp(-xc / 0.15) - 0.5 * (1.0 - xc) +
+                                       0.6 * std::exp(-xc / 0.01)
                                  : 0.3 * (1.0 - xc) + 0.6 * std::exp(-xc / 0.01) - 0.2);
         }
     }
@@ -113,7 +127,8 @@ snapshot::ParticleField particles(const std::vector<Ring>& rs) {
             p.position.push_back(r.centre + (r.radius + off) * radial + 0.5 * off * r.normal);
             p.alpha.push_back(2.0 * kPi * r.radius / kPerRing * 0.5 * tangent);
             p.coreRadius.push_back(kCore);
-            p.vorticityMagnitude.push_back(20.0 * std::exp(-off * off / (kCore * kCore)) * (0.5 + 0.5 * std::cos(ph)));
+            p.vorticityMagnitude.push_back(20.0 * std::exp(-off * off / (kCore * kCore)) *
+                                           (0.5 + 0.5 * std::cos(ph)));
         }
     }
     return p;
@@ -139,7 +154,8 @@ snapshot::VelocityGradientFn ringGradient(const std::vector<Ring>& rs) {
             }
             const double om = 4.0 * std::exp(-best / (4.0 * kCore * kCore));
             const double W[9] = {0, -t.z, t.y, t.z, 0, -t.x, -t.y, t.x, 0};
-            for (int k = 0; k < 9; ++k) g[9 * i + k] = om * W[k];
+            for (int k = 0; k < 9; ++k)
+                g[9 * i + k] = om * W[k];
         }
     };
 }
@@ -174,19 +190,35 @@ void run(benchmark::State& state, unsigned layers) {
     state.counters["particles"] = static_cast<double>(snap.particles.particleCount());
 }
 
-void BM_RenderSurface(benchmark::State& s) { run(s, render::kLayerSurface); }
-void BM_RenderParticles(benchmark::State& s) { run(s, render::kLayerParticles); }
-void BM_RenderQ(benchmark::State& s) { run(s, render::kLayerQ); }
-void BM_RenderSlice(benchmark::State& s) { run(s, render::kLayerSlice); }
+void BM_RenderSurface(benchmark::State& s) {
+    run(s, render::kLayerSurface);
+}
+void BM_RenderParticles(benchmark::State& s) {
+    run(s, render::kLayerParticles);
+}
+void BM_RenderQ(benchmark::State& s) {
+    run(s, render::kLayerQ);
+}
+void BM_RenderSlice(benchmark::State& s) {
+    run(s, render::kLayerSlice);
+}
 void BM_RenderCombined(benchmark::State& s) {
     run(s, render::kLayerSurface | render::kLayerParticles | render::kLayerQ);
 }
 
 BENCHMARK(BM_RenderSurface)->Arg(1)->Arg(2)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RenderParticles)->Arg(1)->Arg(2)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderParticles)
+    ->Arg(1)
+    ->Arg(2)
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderQ)->Arg(1)->Arg(2)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderSlice)->Arg(1)->Arg(2)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RenderCombined)->Arg(1)->Arg(2)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderCombined)
+    ->Arg(1)
+    ->Arg(2)
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond);
 
 void BM_SampleQNarrowBand(benchmark::State& state) {
     const auto rs = rings();
@@ -227,21 +259,26 @@ int main(int argc, char** argv) {
         render::writePvd(pvd, render::writeVtkFiles(baseline(), out, "baseline"));
         RenderOptions o;
         o.layers = render::kLayerSurface;
-        for (auto [name, view] : {std::pair{"top", render::ViewPreset::Top}, std::pair{"side", render::ViewPreset::Side},
+        for (auto [name, view] : {std::pair{"top", render::ViewPreset::Top},
+                                  std::pair{"side", render::ViewPreset::Side},
                                   std::pair{"back", render::ViewPreset::Back}}) {
             o.view = view;
-            render::renderSnapshotFile(out / "baseline.mfsnap", out / (std::string("baseline_surface_") + name + ".png"), o);
+            render::renderSnapshotFile(out / "baseline.mfsnap",
+                                       out / (std::string("baseline_surface_") + name + ".png"), o);
         }
         o.view = render::ViewPreset::Iso;
         o.layers = render::kLayerSurface | render::kLayerParticles | render::kLayerQ;
-        render::writePng(render::renderSnapshot(baseline(), o), std::filesystem::path(dir) / "baseline_combined.png");
-        for (auto [name, layers] : {std::pair{"surface", render::kLayerSurface},
-                                    std::pair{"particles", render::kLayerParticles},
-                                    std::pair{"q", render::kLayerQ}, std::pair{"slice", render::kLayerSlice}}) {
+        render::writePng(render::renderSnapshot(baseline(), o),
+                         std::filesystem::path(dir) / "baseline_combined.png");
+        for (auto [name, layers] :
+             {std::pair{"surface", render::kLayerSurface},
+              std::pair{"particles", render::kLayerParticles}, std::pair{"q", render::kLayerQ},
+              std::pair{"slice", render::kLayerSlice}}) {
             o.layers = layers;
             o.slice.position = 0.9;
-            render::writePng(render::renderSnapshot(baseline(), o),
-                             std::filesystem::path(dir) / (std::string("baseline_") + name + ".png"));
+            render::writePng(
+                render::renderSnapshot(baseline(), o),
+                std::filesystem::path(dir) / (std::string("baseline_") + name + ".png"));
         }
     }
     if (const char* dir = std::getenv("MANTAFSI_BENCH_PNG_DIR")) {

@@ -40,7 +40,8 @@ Basis cameraBasis(const Camera& c) {
     const Vec3 f = normalized(c.target - c.eye);
     const Vec3 r = normalized(cross(f, c.up));
     if (norm2(f) == 0.0 || norm2(r) == 0.0) {
-        throw RenderError("camera: eye and target coincide or up is parallel to the view direction");
+        throw RenderError(
+            "camera: eye and target coincide or up is parallel to the view direction");
     }
     return {r, cross(r, f), f};
 }
@@ -59,10 +60,19 @@ Camera fitCamera(ViewPreset preset, const Bounds& bounds, double aspect, double 
     Vec3 dir;  // from target towards the eye
     Vec3 up{0.0, 0.0, 1.0};
     switch (preset) {
-        case ViewPreset::Side: dir = {0.0, -1.0, 0.0}; break;
-        case ViewPreset::Top: dir = {0.0, 0.0, 1.0}; up = {0.0, 1.0, 0.0}; break;
-        case ViewPreset::Back: dir = {1.0, 0.0, 0.0}; break;
-        case ViewPreset::Iso: dir = normalized(Vec3{-1.0, -1.0, 1.0}); break;
+        case ViewPreset::Side:
+            dir = {0.0, -1.0, 0.0};
+            break;
+        case ViewPreset::Top:
+            dir = {0.0, 0.0, 1.0};
+            up = {0.0, 1.0, 0.0};
+            break;
+        case ViewPreset::Back:
+            dir = {1.0, 0.0, 0.0};
+            break;
+        case ViewPreset::Iso:
+            dir = normalized(Vec3{-1.0, -1.0, 1.0});
+            break;
     }
     Camera cam;
     cam.fovYDegrees = fovYDegrees;
@@ -92,9 +102,8 @@ Camera fitCamera(ViewPreset preset, const Bounds& bounds, double aspect, double 
 Matrix4 viewMatrix(const Camera& camera) {
     const Basis b = cameraBasis(camera);
     const Vec3& e = camera.eye;
-    return {b.right.x, b.up.x, -b.forward.x, 0.0,
-            b.right.y, b.up.y, -b.forward.y, 0.0,
-            b.right.z, b.up.z, -b.forward.z, 0.0,
+    return {b.right.x,        b.up.x,        -b.forward.x,      0.0,    b.right.y,    b.up.y,
+            -b.forward.y,     0.0,           b.right.z,         b.up.z, -b.forward.z, 0.0,
             -dot(b.right, e), -dot(b.up, e), dot(b.forward, e), 1.0};
 }
 
@@ -104,10 +113,22 @@ Matrix4 projectionMatrix(const Camera& camera, double aspect, double zNear, doub
                           " must lie in (0, 170)");
     }
     const double f = 1.0 / std::tan(0.5 * camera.fovYDegrees * std::numbers::pi / 180.0);
-    return {f / aspect, 0.0, 0.0, 0.0,
-            0.0, f, 0.0, 0.0,
-            0.0, 0.0, (zFar + zNear) / (zNear - zFar), -1.0,
-            0.0, 0.0, 2.0 * zFar * zNear / (zNear - zFar), 0.0};
+    return {f / aspect,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            f,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            (zFar + zNear) / (zNear - zFar),
+            -1.0,
+            0.0,
+            0.0,
+            2.0 * zFar * zNear / (zNear - zFar),
+            0.0};
 }
 
 std::array<double, 2> clipRange(const Camera& camera, const Bounds& bounds) {

@@ -9,13 +9,27 @@ namespace {
 
 // Control points at s = 0, 1/8, …, 1.
 constexpr std::array<Rgb, 9> kViridis{{
-    {68, 1, 84}, {71, 44, 122}, {59, 81, 139}, {44, 113, 142}, {33, 144, 141},
-    {39, 173, 129}, {92, 200, 99}, {170, 220, 50}, {253, 231, 37},
+    {68, 1, 84},
+    {71, 44, 122},
+    {59, 81, 139},
+    {44, 113, 142},
+    {33, 144, 141},
+    {39, 173, 129},
+    {92, 200, 99},
+    {170, 220, 50},
+    {253, 231, 37},
 }};
 
 constexpr std::array<Rgb, 9> kCoolWarm{{
-    {59, 76, 192}, {98, 130, 234}, {141, 176, 254}, {184, 208, 249}, {221, 221, 221},
-    {245, 196, 173}, {244, 154, 123}, {222, 96, 77}, {180, 4, 38},
+    {59, 76, 192},
+    {98, 130, 234},
+    {141, 176, 254},
+    {184, 208, 249},
+    {221, 221, 221},
+    {245, 196, 173},
+    {244, 154, 123},
+    {222, 96, 77},
+    {180, 4, 38},
 }};
 
 std::uint8_t mix(std::uint8_t a, std::uint8_t b, double t) {
@@ -35,7 +49,8 @@ Rgb colourAt(ColourMapKind map, double s) {
     const double x = s * 8.0;
     const int i = std::min(7, static_cast<int>(x));
     const double t = x - i;
-    return {mix(table[i].r, table[i + 1].r, t), mix(table[i].g, table[i + 1].g, t), mix(table[i].b, table[i + 1].b, t)};
+    return {mix(table[i].r, table[i + 1].r, t), mix(table[i].g, table[i + 1].g, t),
+            mix(table[i].b, table[i + 1].b, t)};
 }
 
 double ColourScale::normalised(double v) const {

@@ -11,7 +11,8 @@ namespace mantafsi::render {
 double TriangleMesh::area() const {
     double a = 0.0;
     for (const auto& t : triangles) {
-        a += 0.5 * norm(cross(positions[t[1]] - positions[t[0]], positions[t[2]] - positions[t[0]]));
+        a +=
+            0.5 * norm(cross(positions[t[1]] - positions[t[0]], positions[t[2]] - positions[t[0]]));
     }
     return a;
 }
@@ -26,8 +27,9 @@ double TriangleMesh::signedVolume() const {
 
 ScalarGridView qView(const snapshot::GridField& grid) {
     if (grid.q.size() != grid.pointCount()) {
-        throw RenderError("grid.q has " + std::to_string(grid.q.size()) + " values but the grid has " +
-                          std::to_string(grid.pointCount()) + " points");
+        throw RenderError("grid.q has " + std::to_string(grid.q.size()) +
+                          " values but the grid has " + std::to_string(grid.pointCount()) +
+                          " points");
     }
     return {grid.origin, grid.spacing, grid.dims, grid.q.data()};
 }
@@ -37,10 +39,17 @@ namespace {
 // Cube corners are coded c = dx + 2·dy + 4·dz. The six Kuhn tetrahedra follow the monotone
 // paths 0 → e_a → e_a + e_b → 7 for every permutation (a, b, c) of the axes.
 constexpr std::array<std::array<int, 4>, 6> kKuhnTets{{
-    {0, 1, 3, 7}, {0, 1, 5, 7}, {0, 2, 3, 7}, {0, 2, 6, 7}, {0, 4, 5, 7}, {0, 4, 6, 7},
+    {0, 1, 3, 7},
+    {0, 1, 5, 7},
+    {0, 2, 3, 7},
+    {0, 2, 6, 7},
+    {0, 4, 5, 7},
+    {0, 4, 6, 7},
 }};
 
-std::array<int, 3> cornerOffset(int c) { return {c & 1, (c >> 1) & 1, (c >> 2) & 1}; }
+std::array<int, 3> cornerOffset(int c) {
+    return {c & 1, (c >> 1) & 1, (c >> 2) & 1};
+}
 
 // Sign of det(B − A, C − A, D − A) for corners given by code (exact, integer).
 int orientation(int a, int b, int c, int d) {
@@ -58,7 +67,7 @@ int orientation(int a, int b, int c, int d) {
 }
 
 class Extractor {
-public:
+  public:
     Extractor(const ScalarGridView& f, double iso) : f_(f), iso_(iso) {
         nx_ = f.dims[0];
         ny_ = f.dims[1];
@@ -76,15 +85,17 @@ public:
         return std::move(mesh_);
     }
 
-private:
+  private:
     std::size_t index(int i, int j, int k) const {
-        return static_cast<std::size_t>(i) + static_cast<std::size_t>(nx_) *
-                                                 (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny_) * k);
+        return static_cast<std::size_t>(i) +
+               static_cast<std::size_t>(nx_) *
+                   (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny_) * k);
     }
     double value(int i, int j, int k) const { return f_.values[index(i, j, k)]; }
 
     Vec3 pointAt(int i, int j, int k) const {
-        return {f_.origin.x + i * f_.spacing.x, f_.origin.y + j * f_.spacing.y, f_.origin.z + k * f_.spacing.z};
+        return {f_.origin.x + i * f_.spacing.x, f_.origin.y + j * f_.spacing.y,
+                f_.origin.z + k * f_.spacing.z};
     }
 
     // ∇f at a grid point by central differences (one-sided on the boundary).
@@ -109,8 +120,10 @@ private:
         const auto pb = cornerOffset(b);
         const int ia = i + pa[0], ja = j + pa[1], ka = k + pa[2];
         const int ib = i + pb[0], jb = j + pb[1], kb = k + pb[2];
-        const std::uint64_t key = static_cast<std::uint64_t>(index(ia, ja, ka)) * 7u + static_cast<std::uint64_t>((a ^ b) - 1);
-        const auto [it, inserted] = cache_.try_emplace(key, static_cast<int>(mesh_.positions.size()));
+        const std::uint64_t key = static_cast<std::uint64_t>(index(ia, ja, ka)) * 7u +
+                                  static_cast<std::uint64_t>((a ^ b) - 1);
+        const auto [it, inserted] =
+            cache_.try_emplace(key, static_cast<int>(mesh_.positions.size()));
         if (!inserted) {
             return it->second;
         }
@@ -125,7 +138,9 @@ private:
         return it->second;
     }
 
-    int edge(int i, int j, int k, int a, int b) { return a < b ? edgeVertex(i, j, k, a, b) : edgeVertex(i, j, k, b, a); }
+    int edge(int i, int j, int k, int a, int b) {
+        return a < b ? edgeVertex(i, j, k, a, b) : edgeVertex(i, j, k, b, a);
+    }
 
     void cell(int i, int j, int k) {
         std::array<double, 8> v{};
@@ -161,8 +176,9 @@ private:
             if (nIn == 1 || nOut == 1) {
                 const bool loneInside = nIn == 1;
                 const int lone = loneInside ? in[0] : out[0];
-                const std::array<int, 3> rest = loneInside ? std::array<int, 3>{out[0], out[1], out[2]}
-                                                           : std::array<int, 3>{in[0], in[1], in[2]};
+                const std::array<int, 3> rest = loneInside
+                                                    ? std::array<int, 3>{out[0], out[1], out[2]}
+                                                    : std::array<int, 3>{in[0], in[1], in[2]};
                 int p0 = edge(i, j, k, lone, rest[0]);
                 int p1 = edge(i, j, k, lone, rest[1]);
                 int p2 = edge(i, j, k, lone, rest[2]);
@@ -199,8 +215,9 @@ private:
 TriangleMesh extractIsosurface(const ScalarGridView& field, double iso) {
     for (int a = 0; a < 3; ++a) {
         if (field.dims[a] < 0 || !(field.spacing[a] > 0.0)) {
-            throw RenderError("isosurface: grid dims must be non-negative and spacing positive (axis " +
-                              std::to_string(a) + ")");
+            throw RenderError(
+                "isosurface: grid dims must be non-negative and spacing positive (axis " +
+                std::to_string(a) + ")");
         }
     }
     if (field.values == nullptr && field.dims[0] * field.dims[1] * field.dims[2] > 0) {

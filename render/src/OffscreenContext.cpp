@@ -14,7 +14,8 @@ OffscreenContext::OffscreenContext() {
     // RGBA colour, 24-bit depth, no stencil or accumulation buffer, no shared lists.
     context_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
     if (context_ == nullptr) {
-        throw RenderError("OSMesa could not create an off-screen OpenGL context (is libOSMesa installed?)");
+        throw RenderError(
+            "OSMesa could not create an off-screen OpenGL context (is libOSMesa installed?)");
     }
 }
 
@@ -28,8 +29,8 @@ void OffscreenContext::bind(int width, int height) {
     GLint maxW = 0;
     GLint maxH = 0;
     if (width <= 0 || height <= 0) {
-        throw RenderError("off-screen buffer must have a positive size, got " + std::to_string(width) + " × " +
-                          std::to_string(height));
+        throw RenderError("off-screen buffer must have a positive size, got " +
+                          std::to_string(width) + " × " + std::to_string(height));
     }
     if (width != width_ || height != height_) {
         buffer_.assign(static_cast<std::size_t>(width) * height * 4, 0);
@@ -37,12 +38,14 @@ void OffscreenContext::bind(int width, int height) {
         height_ = height;
     }
     if (OSMesaMakeCurrent(context_, buffer_.data(), GL_UNSIGNED_BYTE, width, height) != GL_TRUE) {
-        throw RenderError("OSMesa refused a " + std::to_string(width) + " × " + std::to_string(height) + " buffer");
+        throw RenderError("OSMesa refused a " + std::to_string(width) + " × " +
+                          std::to_string(height) + " buffer");
     }
     OSMesaGetIntegerv(OSMESA_MAX_WIDTH, &maxW);
     OSMesaGetIntegerv(OSMESA_MAX_HEIGHT, &maxH);
     if ((maxW > 0 && width > maxW) || (maxH > 0 && height > maxH)) {
-        throw RenderError("OSMesa supports buffers up to " + std::to_string(maxW) + " × " + std::to_string(maxH));
+        throw RenderError("OSMesa supports buffers up to " + std::to_string(maxW) + " × " +
+                          std::to_string(maxH));
     }
 }
 

@@ -26,7 +26,8 @@ std::int64_t cellKey(std::int64_t i, std::int64_t j, std::int64_t k) {
 
 }  // namespace
 
-std::vector<Vec3> vorticityFromParticles(const snapshot::ParticleField& particles, std::span<const Vec3> points,
+std::vector<Vec3> vorticityFromParticles(const snapshot::ParticleField& particles,
+                                         std::span<const Vec3> points,
                                          bool mirrorAboutY0) {
     const std::size_t n = particles.particleCount();
     if (particles.alpha.size() != n || particles.coreRadius.size() != n) {
@@ -58,7 +59,8 @@ std::vector<Vec3> vorticityFromParticles(const snapshot::ParticleField& particle
     auto index = [cell](double v) { return static_cast<std::int64_t>(std::floor(v / cell)); };
     std::unordered_map<std::int64_t, std::vector<std::uint32_t>> buckets;
     for (std::size_t s = 0; s < src.size(); ++s) {
-        buckets[cellKey(index(src[s].x.x), index(src[s].x.y), index(src[s].x.z))].push_back(static_cast<std::uint32_t>(s));
+        buckets[cellKey(index(src[s].x.x), index(src[s].x.y), index(src[s].x.z))].push_back(
+            static_cast<std::uint32_t>(s));
     }
     const double norm3 = std::pow(2.0 * std::numbers::pi, 1.5);
     const double cut2 = kVorticityCutoffCores * kVorticityCutoffCores;
@@ -77,7 +79,8 @@ std::vector<Vec3> vorticityFromParticles(const snapshot::ParticleField& particle
                         const Source& q = src[s];
                         const double rho2 = norm2(x - q.x) / (q.eps * q.eps);
                         if (rho2 < cut2) {
-                            w += (std::exp(-0.5 * rho2) / (norm3 * q.eps * q.eps * q.eps)) * q.alpha;
+                            w +=
+                                (std::exp(-0.5 * rho2) / (norm3 * q.eps * q.eps * q.eps)) * q.alpha;
                         }
                     }
                 }

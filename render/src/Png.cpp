@@ -51,11 +51,13 @@ void readBytes(png_structp png, png_bytep data, png_size_t length) {
 std::vector<std::uint8_t> encodePng(const Image& image) {
     if (image.width <= 0 || image.height <= 0 ||
         image.rgba.size() != static_cast<std::size_t>(image.width) * image.height * 4) {
-        throw RenderError("encodePng: image is empty or its pixel buffer does not match width × height");
+        throw RenderError(
+            "encodePng: image is empty or its pixel buffer does not match width × height");
     }
     std::vector<std::uint8_t> out;
     PngErrorState err;
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &err, onPngError, onPngWarning);
+    png_structp png =
+        png_create_write_struct(PNG_LIBPNG_VER_STRING, &err, onPngError, onPngWarning);
     if (png == nullptr) {
         throw RenderError("encodePng: libpng could not allocate a writer");
     }
@@ -66,15 +68,16 @@ std::vector<std::uint8_t> encodePng(const Image& image) {
         throw RenderError("encodePng: libpng failed: " + err.message);
     }
     png_set_write_fn(png, &out, appendBytes, flushNothing);
-    png_set_IHDR(png, info, static_cast<png_uint_32>(image.width), static_cast<png_uint_32>(image.height), 8,
-                 PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-                 PNG_FILTER_TYPE_DEFAULT);
+    png_set_IHDR(png, info, static_cast<png_uint_32>(image.width),
+                 static_cast<png_uint_32>(image.height), 8, PNG_COLOR_TYPE_RGB_ALPHA,
+                 PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     png_set_compression_level(png, 6);
     for (int y = 0; y < image.height; ++y) {
         rows[static_cast<std::size_t>(y)] = image.pixel(0, y);
     }
     png_write_info(png, info);
-    png_write_rows(png, const_cast<png_bytepp>(rows.data()), static_cast<png_uint_32>(image.height));
+    png_write_rows(png, const_cast<png_bytepp>(rows.data()),
+                   static_cast<png_uint_32>(image.height));
     png_write_end(png, nullptr);
     png_destroy_write_struct(&png, &info);
     return out;
@@ -122,7 +125,8 @@ Image decodePng(const std::vector<std::uint8_t>& bytes) {
 void writePng(const Image& image, const std::filesystem::path& path) {
     const std::vector<std::uint8_t> bytes = encodePng(image);
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
     if (!out) {
         throw RenderError("cannot write PNG file '" + path.string() + "'");
     }

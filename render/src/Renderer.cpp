@@ -28,8 +28,10 @@ unsigned parseLayers(std::string_view list) {
     while (pos <= list.size()) {
         const std::size_t comma = std::min(list.find(',', pos), list.size());
         std::string_view item = list.substr(pos, comma - pos);
-        while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
-        while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
+        while (!item.empty() && item.front() == ' ')
+            item.remove_prefix(1);
+        while (!item.empty() && item.back() == ' ')
+            item.remove_suffix(1);
         if (item == "surface") {
             layers |= kLayerSurface;
         } else if (item == "particles") {
@@ -55,16 +57,22 @@ constexpr int kMaxInternalSize = 4096;            // supersampled buffer side li
 constexpr int kSliceMaxSteps = 1024;              // slice resolution limit per axis
 
 // Mirror image about y = 0 of a position, and of a pseudo-vector (vorticity, strength).
-Vec3 mirrorPoint(const Vec3& p) { return {p.x, -p.y, p.z}; }
-Vec3 mirrorPseudo(const Vec3& w) { return {-w.x, w.y, -w.z}; }
+Vec3 mirrorPoint(const Vec3& p) {
+    return {p.x, -p.y, p.z};
+}
+Vec3 mirrorPseudo(const Vec3& w) {
+    return {-w.x, w.y, -w.z};
+}
 
 // The value at the 98th percentile of |v| (robust top of a colour range); 1 when all vanish.
 double robustMax(std::vector<double> v) {
     if (v.empty()) {
         return 1.0;
     }
-    for (double& x : v) x = std::abs(x);
-    const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(0.98 * static_cast<double>(v.size())));
+    for (double& x : v)
+        x = std::abs(x);
+    const std::size_t k =
+        std::min(v.size() - 1, static_cast<std::size_t>(0.98 * static_cast<double>(v.size())));
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
     return v[k] > 0.0 ? v[k] : 1.0;
 }
@@ -87,7 +95,8 @@ Vec3 gridVorticity(const GridField& g, const Vec3& p) {
         const int ii = std::min(i0[0] + di, g.dims[0] - 1);
         const int jj = std::min(i0[1] + dj, g.dims[1] - 1);
         const int kk = std::min(i0[2] + dk, g.dims[2] - 1);
-        const double wt = (di ? t[0] : 1.0 - t[0]) * (dj ? t[1] : 1.0 - t[1]) * (dk ? t[2] : 1.0 - t[2]);
+        const double wt =
+            (di ? t[0] : 1.0 - t[0]) * (dj ? t[1] : 1.0 - t[1]) * (dk ? t[2] : 1.0 - t[2]);
         w += wt * g.vorticity[g.index(ii, jj, kk)];
     }
     return w;
@@ -109,9 +118,11 @@ struct DrawList {
     std::vector<unsigned> indices;
 
     void vertex(const Vec3& p, const Vec3& n, Rgb c, const Vec3& centre) {
-        positions.insert(positions.end(), {static_cast<float>(p.x - centre.x), static_cast<float>(p.y - centre.y),
-                                           static_cast<float>(p.z - centre.z)});
-        normals.insert(normals.end(), {static_cast<float>(n.x), static_cast<float>(n.y), static_cast<float>(n.z)});
+        positions.insert(positions.end(),
+                         {static_cast<float>(p.x - centre.x), static_cast<float>(p.y - centre.y),
+                          static_cast<float>(p.z - centre.z)});
+        normals.insert(normals.end(),
+                       {static_cast<float>(n.x), static_cast<float>(n.y), static_cast<float>(n.z)});
         colours.insert(colours.end(), {c.r, c.g, c.b, 255});
     }
     unsigned count() const { return static_cast<unsigned>(positions.size() / 3); }
@@ -128,7 +139,8 @@ struct DrawList {
         glVertexPointer(3, GL_FLOAT, 0, positions.data());
         glNormalPointer(GL_FLOAT, 0, normals.data());
         glColorPointer(4, GL_UNSIGNED_BYTE, 0, colours.data());
-        glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(indices.size()), GL_UNSIGNED_INT, indices.data());
+        glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(indices.size()), GL_UNSIGNED_INT,
+                       indices.data());
     }
 };
 
@@ -141,12 +153,13 @@ struct UnitSphere {
 UnitSphere makeSphere(bool subdivide) {
     const double t = (1.0 + std::sqrt(5.0)) / 2.0;
     UnitSphere s;
-    s.v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-           {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-    for (Vec3& p : s.v) p = normalized(p);
-    s.f = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-           {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-           {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+    s.v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+           {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+    for (Vec3& p : s.v)
+        p = normalized(p);
+    s.f = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+           {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+           {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
     if (subdivide) {
         std::vector<std::array<unsigned, 3>> faces;
         std::vector<std::array<unsigned, 3>> midKey;  // (a, b, index) with a < b
@@ -161,7 +174,8 @@ UnitSphere makeSphere(bool subdivide) {
             return id;
         };
         for (const auto& tri : s.f) {
-            const unsigned ab = mid(tri[0], tri[1]), bc = mid(tri[1], tri[2]), ca = mid(tri[2], tri[0]);
+            const unsigned ab = mid(tri[0], tri[1]), bc = mid(tri[1], tri[2]),
+                           ca = mid(tri[2], tri[0]);
             faces.push_back({tri[0], ab, ca});
             faces.push_back({tri[1], bc, ab});
             faces.push_back({tri[2], ca, bc});
@@ -213,14 +227,15 @@ struct Scene {
 void checkSnapshot(const Snapshot& s) {
     const auto& sf = s.surface;
     if (!sf.cp.empty() && sf.cp.size() != sf.panels.size()) {
-        throw RenderError("snapshot surface.cp has " + std::to_string(sf.cp.size()) + " values for " +
-                          std::to_string(sf.panels.size()) + " panels");
+        throw RenderError("snapshot surface.cp has " + std::to_string(sf.cp.size()) +
+                          " values for " + std::to_string(sf.panels.size()) + " panels");
     }
     for (std::size_t p = 0; p < sf.panels.size(); ++p) {
         for (int n : sf.panels[p]) {
             if (n < 0 || static_cast<std::size_t>(n) >= sf.nodes.size()) {
-                throw RenderError("snapshot surface.panels[" + std::to_string(p) + "] refers to node " +
-                                  std::to_string(n) + " of " + std::to_string(sf.nodes.size()));
+                throw RenderError("snapshot surface.panels[" + std::to_string(p) +
+                                  "] refers to node " + std::to_string(n) + " of " +
+                                  std::to_string(sf.nodes.size()));
             }
         }
     }
@@ -228,13 +243,15 @@ void checkSnapshot(const Snapshot& s) {
     const std::size_t n = pf.position.size();
     if (pf.alpha.size() != n || pf.coreRadius.size() != n ||
         (!pf.vorticityMagnitude.empty() && pf.vorticityMagnitude.size() != n)) {
-        throw RenderError("snapshot particles: position, alpha, coreRadius (and vorticityMagnitude when given) "
-                          "must have the same length");
+        throw RenderError(
+            "snapshot particles: position, alpha, coreRadius (and vorticityMagnitude when given) "
+            "must have the same length");
     }
     if (s.grid) {
         if (s.grid->q.size() != s.grid->pointCount() ||
             (!s.grid->vorticity.empty() && s.grid->vorticity.size() != s.grid->pointCount())) {
-            throw RenderError("snapshot grid: q (and vorticity when given) must have one value per grid point");
+            throw RenderError(
+                "snapshot grid: q (and vorticity when given) must have one value per grid point");
         }
         for (int a = 0; a < 3; ++a) {
             if (!(s.grid->spacing[a] > 0.0) || s.grid->dims[a] < 1) {
@@ -254,7 +271,8 @@ Scene buildScene(const Snapshot& s, const RenderOptions& o, std::vector<ColourBa
         if (byCp) sc.panelValue = s.surface.cp;
         if (mirror) {
             const int off = static_cast<int>(sc.nodes.size());
-            for (const Vec3& p : s.surface.nodes) sc.nodes.push_back(mirrorPoint(p));
+            for (const Vec3& p : s.surface.nodes)
+                sc.nodes.push_back(mirrorPoint(p));
             for (std::size_t p = 0; p < s.surface.panels.size(); ++p) {
                 const auto& q = s.surface.panels[p];
                 // Reflection reverses the winding; a triangle keeps its repeated last node last.
@@ -266,7 +284,8 @@ Scene buildScene(const Snapshot& s, const RenderOptions& o, std::vector<ColourBa
                 if (byCp) sc.panelValue.push_back(s.surface.cp[p]);
             }
         }
-        for (const Vec3& p : sc.nodes) sc.bounds.add(p);
+        for (const Vec3& p : sc.nodes)
+            sc.bounds.add(p);
         if (byCp) {
             const double m = o.colourMax.value_or(robustMax(sc.panelValue));
             bars.push_back({"Cp [-]", {ColourMapKind::CoolWarm, -m, m}});
@@ -277,7 +296,8 @@ Scene buildScene(const Snapshot& s, const RenderOptions& o, std::vector<ColourBa
         const bool byW = o.particleColour == ParticleColour::VorticityMagnitude;
         std::vector<double> wMag = pf.vorticityMagnitude;
         if (byW && wMag.empty()) {
-            for (const Vec3& w : vorticityFromParticles(pf, pf.position, mirror)) wMag.push_back(norm(w));
+            for (const Vec3& w : vorticityFromParticles(pf, pf.position, mirror))
+                wMag.push_back(norm(w));
         }
         for (int copy = 0; copy < (mirror ? 2 : 1); ++copy) {
             for (std::size_t i = 0; i < pf.particleCount(); ++i) {
@@ -288,18 +308,21 @@ Scene buildScene(const Snapshot& s, const RenderOptions& o, std::vector<ColourBa
             }
         }
         const double m = o.colourMax.value_or(robustMax(sc.particleValue));
-        bars.push_back({byW ? "|omega| [1/s]" : "|alpha| [m^3/s]", {ColourMapKind::Viridis, 0.0, m}});
+        bars.push_back(
+            {byW ? "|omega| [1/s]" : "|alpha| [m^3/s]", {ColourMapKind::Viridis, 0.0, m}});
     }
     if (o.layers & kLayerQ) {
         if (!s.grid || s.grid->q.empty()) {
-            throw RenderError("layer 'q' needs a sampled Q grid in the snapshot (snapshot.grid); sample one with "
-                              "snapshot::sampleQCriterion or drop the layer");
+            throw RenderError(
+                "layer 'q' needs a sampled Q grid in the snapshot (snapshot.grid); sample one with "
+                "snapshot::sampleQCriterion or drop the layer");
         }
         sc.q = extractIsosurface(qView(*s.grid), o.qIso);
         const bool byW = !s.grid->vorticity.empty();
         if (byW) {
             sc.qValue.reserve(sc.q.positions.size());
-            for (const Vec3& p : sc.q.positions) sc.qValue.push_back(gridVorticity(*s.grid, p).x);
+            for (const Vec3& p : sc.q.positions)
+                sc.qValue.push_back(gridVorticity(*s.grid, p).x);
         }
         if (mirror) {
             const auto nv = static_cast<int>(sc.q.positions.size());
@@ -314,7 +337,8 @@ Scene buildScene(const Snapshot& s, const RenderOptions& o, std::vector<ColourBa
                 sc.q.triangles.push_back({tri[0] + nv, tri[2] + nv, tri[1] + nv});
             }
         }
-        for (const Vec3& p : sc.q.positions) sc.bounds.add(p);
+        for (const Vec3& p : sc.q.positions)
+            sc.bounds.add(p);
         if (byW) {
             const double m = o.colourMax.value_or(robustMax(sc.qValue));
             bars.push_back({"omega_x [1/s]", {ColourMapKind::CoolWarm, -m, m}});
@@ -323,11 +347,13 @@ Scene buildScene(const Snapshot& s, const RenderOptions& o, std::vector<ColourBa
     if (o.layers & kLayerSlice) {
         const bool fromGrid = s.grid && !s.grid->vorticity.empty();
         if (!fromGrid && s.particles.particleCount() == 0) {
-            throw RenderError("layer 'slice' needs sampled vorticity (snapshot.grid.vorticity) or particles");
+            throw RenderError(
+                "layer 'slice' needs sampled vorticity (snapshot.grid.vorticity) or particles");
         }
         const int n = o.slice.normalAxis;
         if (n < 0 || n > 2) {
-            throw RenderError("slice.normalAxis = " + std::to_string(n) + " must be 0 (x), 1 (y) or 2 (z)");
+            throw RenderError("slice.normalAxis = " + std::to_string(n) +
+                              " must be 0 (x), 1 (y) or 2 (z)");
         }
         const int u = (n + 1) % 3, v = (n + 2) % 3;
         sc.sliceAxes = {std::min(u, v), std::max(u, v), n};
@@ -342,8 +368,11 @@ Scene buildScene(const Snapshot& s, const RenderOptions& o, std::vector<ColourBa
         } else {
             std::vector<double> cores = s.particles.coreRadius;
             const double epsMax = *std::max_element(cores.begin(), cores.end());
-            std::nth_element(cores.begin(), cores.begin() + static_cast<std::ptrdiff_t>(cores.size() / 2), cores.end());
-            for (const Vec3& x : s.particles.position) region.add(x, kVorticityCutoffCores * epsMax);
+            std::nth_element(cores.begin(),
+                             cores.begin() + static_cast<std::ptrdiff_t>(cores.size() / 2),
+                             cores.end());
+            for (const Vec3& x : s.particles.position)
+                region.add(x, kVorticityCutoffCores * epsMax);
             const double h = 0.5 * cores[cores.size() / 2];
             step = {h, h, h};
         }
@@ -354,8 +383,12 @@ Scene buildScene(const Snapshot& s, const RenderOptions& o, std::vector<ColourBa
         }
         sc.slicePos = o.slice.position.value_or(region.centre()[n]);
         const int au = sc.sliceAxes[0], av = sc.sliceAxes[1];
-        sc.sliceNu = std::clamp(static_cast<int>(std::lround((region.hi[au] - region.lo[au]) / step[au])), 1, kSliceMaxSteps);
-        sc.sliceNv = std::clamp(static_cast<int>(std::lround((region.hi[av] - region.lo[av]) / step[av])), 1, kSliceMaxSteps);
+        sc.sliceNu =
+            std::clamp(static_cast<int>(std::lround((region.hi[au] - region.lo[au]) / step[au])), 1,
+                       kSliceMaxSteps);
+        sc.sliceNv =
+            std::clamp(static_cast<int>(std::lround((region.hi[av] - region.lo[av]) / step[av])), 1,
+                       kSliceMaxSteps);
         sc.sliceU0 = region.lo[au];
         sc.sliceV0 = region.lo[av];
         sc.sliceDu = (region.hi[au] - region.lo[au]) / sc.sliceNu;
@@ -374,19 +407,26 @@ Scene buildScene(const Snapshot& s, const RenderOptions& o, std::vector<ColourBa
         std::vector<Vec3> w;
         if (fromGrid) {
             w.reserve(points.size());
-            for (const Vec3& p : points) w.push_back(vorticityAt(s, p));
+            for (const Vec3& p : points)
+                w.push_back(vorticityAt(s, p));
         } else {
             w = vorticityFromParticles(s.particles, points, mirror);
         }
-        const int comp = o.slice.quantity == SliceQuantity::X ? 0 : o.slice.quantity == SliceQuantity::Y ? 1 : 2;
-        for (const Vec3& x : w) sc.sliceValue.push_back(o.slice.quantity == SliceQuantity::Magnitude ? norm(x) : x[comp]);
+        const int comp = o.slice.quantity == SliceQuantity::X   ? 0
+                         : o.slice.quantity == SliceQuantity::Y ? 1
+                                                                : 2;
+        for (const Vec3& x : w)
+            sc.sliceValue.push_back(o.slice.quantity == SliceQuantity::Magnitude ? norm(x)
+                                                                                 : x[comp]);
         sc.hasSlice = true;
         // A section is mostly empty flow; the 98th percentile there would saturate every
         // vortex core, so the slice's range runs to its largest value.
         double top = 0.0;
-        for (double x : sc.sliceValue) top = std::max(top, std::abs(x));
+        for (double x : sc.sliceValue)
+            top = std::max(top, std::abs(x));
         const double m = o.colourMax.value_or(top > 0.0 ? top : 1.0);
-        static constexpr const char* kTitles[] = {"|omega| [1/s]", "omega_x [1/s]", "omega_y [1/s]", "omega_z [1/s]"};
+        static constexpr const char* kTitles[] = {"|omega| [1/s]", "omega_x [1/s]", "omega_y [1/s]",
+                                                  "omega_z [1/s]"};
         if (o.slice.quantity == SliceQuantity::Magnitude) {
             bars.push_back({kTitles[0], {ColourMapKind::Viridis, 0.0, m}});
         } else {
@@ -472,8 +512,10 @@ void drawParticles(const Scene& sc, const ColourScale& scale, const Vec3& centre
         for (std::size_t i = start; i < end; ++i) {
             const Rgb col = scale.colour(sc.particleValue[i]);
             const unsigned base = dl.count();
-            for (const Vec3& v : us.v) dl.vertex(sc.particlePos[i] + sc.particleRadius[i] * v, v, col, centre);
-            for (const auto& f : us.f) dl.indices.insert(dl.indices.end(), {base + f[0], base + f[1], base + f[2]});
+            for (const Vec3& v : us.v)
+                dl.vertex(sc.particlePos[i] + sc.particleRadius[i] * v, v, col, centre);
+            for (const auto& f : us.f)
+                dl.indices.insert(dl.indices.end(), {base + f[0], base + f[1], base + f[2]});
         }
         dl.draw();
     }
@@ -483,11 +525,13 @@ void drawQ(const Scene& sc, const ColourScale* scale, const Vec3& centre) {
     const Rgb plain{230, 190, 60};
     DrawList dl;
     for (std::size_t v = 0; v < sc.q.positions.size(); ++v) {
-        dl.vertex(sc.q.positions[v], sc.q.normals[v], scale != nullptr ? scale->colour(sc.qValue[v]) : plain, centre);
+        dl.vertex(sc.q.positions[v], sc.q.normals[v],
+                  scale != nullptr ? scale->colour(sc.qValue[v]) : plain, centre);
     }
     for (const auto& t : sc.q.triangles) {
-        dl.indices.insert(dl.indices.end(), {static_cast<unsigned>(t[0]), static_cast<unsigned>(t[1]),
-                                             static_cast<unsigned>(t[2])});
+        dl.indices.insert(dl.indices.end(),
+                          {static_cast<unsigned>(t[0]), static_cast<unsigned>(t[1]),
+                           static_cast<unsigned>(t[2])});
     }
     dl.draw();
 }
@@ -525,8 +569,10 @@ void drawSlice(const Scene& sc, const ColourScale& scale, const Vec3& centre) {
             p[sc.sliceAxes[1]] = sc.sliceV0 + jv * sc.sliceDv;
             p[sc.sliceAxes[2]] = sc.slicePos;
             const Vec3 r = p - centre;
-            pos.insert(pos.end(), {static_cast<float>(r.x), static_cast<float>(r.y), static_cast<float>(r.z)});
-            const double s = scale.normalised(sc.sliceValue[static_cast<std::size_t>(jv) * (nu + 1) + iu]);
+            pos.insert(pos.end(),
+                       {static_cast<float>(r.x), static_cast<float>(r.y), static_cast<float>(r.z)});
+            const double s =
+                scale.normalised(sc.sliceValue[static_cast<std::size_t>(jv) * (nu + 1) + iu]);
             tc.push_back(static_cast<float>((0.5 + s * (kTexels - 1)) / kTexels));
         }
     }
@@ -565,7 +611,8 @@ Image downsample(const Image& in, int factor) {
                 int sum = 0;
                 for (int dy = 0; dy < factor; ++dy) {
                     const std::uint8_t* row = in.pixel(x * factor, y * factor + dy);
-                    for (int dx = 0; dx < factor; ++dx) sum += row[4 * dx + c];
+                    for (int dx = 0; dx < factor; ++dx)
+                        sum += row[4 * dx + c];
                 }
                 out.pixel(x, y)[c] = static_cast<std::uint8_t>((sum + n / 2) / n);
             }
@@ -586,11 +633,20 @@ void fillRect(Image& img, int x0, int y0, int w, int h, Rgb c) {
     }
 }
 
-int overlayScale(const RenderOptions& o) { return std::max(1, static_cast<int>(std::lround(o.height / 400.0))); }
-int headerHeight(int s) { return (kGlyphHeight + 8) * s; }
-int barRowHeight(int s) { return 24 * s; }
+int overlayScale(const RenderOptions& o) {
+    return std::max(1, static_cast<int>(std::lround(o.height / 400.0)));
+}
+int headerHeight(int s) {
+    return (kGlyphHeight + 8) * s;
+}
+int barRowHeight(int s) {
+    return 24 * s;
+}
 
-void drawOverlay(Image& img, const Snapshot& snap, const RenderOptions& o, const std::vector<ColourBar>& bars) {
+void drawOverlay(Image& img,
+                 const Snapshot& snap,
+                 const RenderOptions& o,
+                 const std::vector<ColourBar>& bars) {
     const int s = overlayScale(o);
     const double lum = 0.3 * o.background.r + 0.59 * o.background.g + 0.11 * o.background.b;
     const Rgb ink = lum > 128 ? Rgb{25, 25, 30} : Rgb{235, 235, 235};
@@ -598,13 +654,15 @@ void drawOverlay(Image& img, const Snapshot& snap, const RenderOptions& o, const
     drawText(img, 6 * s, 4 * s, title, ink, s);
     char buf[96];
     if (o.layers & kLayerQ) {
-        std::snprintf(buf, sizeof buf, "t = %.3f s   Q = %s 1/s^2", snap.time, formatNumber(o.qIso).c_str());
+        std::snprintf(buf, sizeof buf, "t = %.3f s   Q = %s 1/s^2", snap.time,
+                      formatNumber(o.qIso).c_str());
     } else {
         std::snprintf(buf, sizeof buf, "t = %.3f s", snap.time);
     }
     drawText(img, img.width - 6 * s - textWidth(buf, s), 4 * s, buf, ink, s);
     std::size_t titleChars = 0;
-    for (const ColourBar& b : bars) titleChars = std::max(titleChars, b.title.size());
+    for (const ColourBar& b : bars)
+        titleChars = std::max(titleChars, b.title.size());
     const int barX = 6 * s + textWidth(std::string(titleChars, 'M'), s) + 6 * s;
     const int barW = std::max(16, std::min(img.width / 2, img.width - barX - 24 * s));
     const int barH = 7 * s;
@@ -614,7 +672,8 @@ void drawOverlay(Image& img, const Snapshot& snap, const RenderOptions& o, const
         drawText(img, 6 * s, barY, b.title, ink, s);
         fillRect(img, barX - 1, barY - 1, barW + 2, barH + 2, ink);
         for (int x = 0; x < barW; ++x) {
-            fillRect(img, barX + x, barY, 1, barH, colourAt(b.scale.map, static_cast<double>(x) / (barW - 1)));
+            fillRect(img, barX + x, barY, 1, barH,
+                     colourAt(b.scale.map, static_cast<double>(x) / (barW - 1)));
         }
         const int labelY = barY + barH + 3 * s;
         const std::string lo = formatNumber(b.scale.min);
@@ -673,8 +732,9 @@ std::string renderKey(const RenderOptions& o) {
 
 Image renderSnapshot(const Snapshot& snap, const RenderOptions& o, FrameInfo* info) {
     if (o.width < 1 || o.height < 1 || o.width > kMaxImageSize || o.height > kMaxImageSize) {
-        throw RenderError("image size " + std::to_string(o.width) + " × " + std::to_string(o.height) +
-                          " is outside 1…" + std::to_string(kMaxImageSize) + " per side");
+        throw RenderError("image size " + std::to_string(o.width) + " × " +
+                          std::to_string(o.height) + " is outside 1…" +
+                          std::to_string(kMaxImageSize) + " per side");
     }
     if (o.layers == 0 || (o.layers & ~15u) != 0) {
         throw RenderError("layers must be a non-empty combination of surface, particles, q, slice");
@@ -698,7 +758,8 @@ Image renderSnapshot(const Snapshot& snap, const RenderOptions& o, FrameInfo* in
     const int vpW = o.width;
     const double aspect = static_cast<double>(vpW) / vpH;
     const Camera cam = o.camera.value_or(fitCamera(o.view, sc.bounds, aspect, o.fovYDegrees));
-    const int ss = std::max(1, std::min(o.supersample, kMaxInternalSize / std::max(o.width, o.height)));
+    const int ss =
+        std::max(1, std::min(o.supersample, kMaxInternalSize / std::max(o.width, o.height)));
 
     OffscreenContext& ctx = OffscreenContext::forThisThread();
     ctx.bind(o.width * ss, o.height * ss);
@@ -781,7 +842,8 @@ Image renderSnapshot(const Snapshot& snap, const RenderOptions& o, FrameInfo* in
     return img;
 }
 
-void renderSnapshotFile(const std::filesystem::path& snapshotPath, const std::filesystem::path& pngPath,
+void renderSnapshotFile(const std::filesystem::path& snapshotPath,
+                        const std::filesystem::path& pngPath,
                         const RenderOptions& options) {
     const Snapshot snap = readSnapshotFile(snapshotPath);
     writePng(renderSnapshot(snap, options), pngPath);

@@ -23,13 +23,15 @@ constexpr std::uint32_t kFlagSymmetric = 1u;
 constexpr std::uint32_t kFlagGrid = 2u;
 
 class Writer {
-public:
+  public:
     explicit Writer(std::ostream& out) : out_(out) {}
     template <class T>
     void put(T v) {
         out_.write(reinterpret_cast<const char*>(&v), sizeof v);
     }
-    void bytes(const void* p, std::size_t n) { out_.write(static_cast<const char*>(p), static_cast<std::streamsize>(n)); }
+    void bytes(const void* p, std::size_t n) {
+        out_.write(static_cast<const char*>(p), static_cast<std::streamsize>(n));
+    }
     void vecs(const std::vector<Vec3>& v) {
         for (const Vec3& x : v) {
             put(x.x);
@@ -39,12 +41,12 @@ public:
     }
     void doubles(const std::vector<double>& v) { bytes(v.data(), v.size() * sizeof(double)); }
 
-private:
+  private:
     std::ostream& out_;
 };
 
 class Reader {
-public:
+  public:
     explicit Reader(std::vector<char> data) : data_(std::move(data)) {}
     void need(std::size_t n, const char* what) const {
         if (data_.size() - pos_ < n) {
@@ -62,8 +64,9 @@ public:
     std::uint64_t count(const char* what, std::uint64_t elementSize) {
         const auto n = get<std::uint64_t>(what);
         if (n > kMaxSnapshotElements) {
-            throw RenderError(std::string("snapshot file declares ") + std::to_string(n) + " " + what +
-                              ", above the limit kMaxSnapshotElements = " + std::to_string(kMaxSnapshotElements));
+            throw RenderError(
+                std::string("snapshot file declares ") + std::to_string(n) + " " + what +
+                ", above the limit kMaxSnapshotElements = " + std::to_string(kMaxSnapshotElements));
         }
         need(static_cast<std::size_t>(n * elementSize), what);
         return n;
@@ -92,15 +95,15 @@ public:
     }
     bool atEnd() const { return pos_ == data_.size(); }
 
-private:
+  private:
     std::vector<char> data_;
     std::size_t pos_ = 0;
 };
 
 void expectCount(std::uint64_t got, std::uint64_t expected, const char* what) {
     if (got != 0 && got != expected) {
-        throw RenderError(std::string("snapshot file: ") + what + " count " + std::to_string(got) + " must be 0 or " +
-                          std::to_string(expected));
+        throw RenderError(std::string("snapshot file: ") + what + " count " + std::to_string(got) +
+                          " must be 0 or " + std::to_string(expected));
     }
 }
 
@@ -110,7 +113,8 @@ void writeSnapshot(std::ostream& out, const snapshot::Snapshot& s) {
     Writer w(out);
     w.bytes(kMagic, sizeof kMagic);
     w.put(kSnapshotFormatVersion);
-    w.put(static_cast<std::uint32_t>((s.symmetricAboutY0 ? kFlagSymmetric : 0u) | (s.grid ? kFlagGrid : 0u)));
+    w.put(static_cast<std::uint32_t>((s.symmetricAboutY0 ? kFlagSymmetric : 0u) |
+                                     (s.grid ? kFlagGrid : 0u)));
     w.put(s.time);
     w.put(static_cast<std::int64_t>(s.step));
     w.put(static_cast<std::uint32_t>(s.caseName.size()));
@@ -123,7 +127,8 @@ void writeSnapshot(std::ostream& out, const snapshot::Snapshot& s) {
     w.put(static_cast<std::uint64_t>(sf.displacement.size()));
     w.vecs(sf.nodes);
     for (const auto& p : sf.panels) {
-        for (int n : p) w.put(static_cast<std::int32_t>(n));
+        for (int n : p)
+            w.put(static_cast<std::int32_t>(n));
     }
     w.doubles(sf.cp);
     w.vecs(sf.displacement);
@@ -138,9 +143,12 @@ void writeSnapshot(std::ostream& out, const snapshot::Snapshot& s) {
 
     if (s.grid) {
         const auto& g = *s.grid;
-        for (int a = 0; a < 3; ++a) w.put(g.origin[a]);
-        for (int a = 0; a < 3; ++a) w.put(g.spacing[a]);
-        for (int a = 0; a < 3; ++a) w.put(static_cast<std::int32_t>(g.dims[a]));
+        for (int a = 0; a < 3; ++a)
+            w.put(g.origin[a]);
+        for (int a = 0; a < 3; ++a)
+            w.put(g.spacing[a]);
+        for (int a = 0; a < 3; ++a)
+            w.put(static_cast<std::int32_t>(g.dims[a]));
         w.put(static_cast<std::uint64_t>(g.q.size()));
         w.put(static_cast<std::uint64_t>(g.vorticity.size()));
         w.doubles(g.q);
@@ -153,7 +161,8 @@ void writeSnapshot(std::ostream& out, const snapshot::Snapshot& s) {
 }
 
 snapshot::Snapshot readSnapshot(std::istream& in) {
-    Reader r(std::vector<char>{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()});
+    Reader r(
+        std::vector<char>{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()});
     char magic[8];
     r.bytes(magic, sizeof magic, "the header");
     if (std::memcmp(magic, kMagic, sizeof magic) != 0) {
@@ -161,7 +170,8 @@ snapshot::Snapshot readSnapshot(std::istream& in) {
     }
     const auto version = r.get<std::uint32_t>("the header");
     if (version != kSnapshotFormatVersion) {
-        throw RenderError("snapshot format version " + std::to_string(version) + " is not supported (this build reads " +
+        throw RenderError("snapshot format version " + std::to_string(version) +
+                          " is not supported (this build reads " +
                           std::to_string(kSnapshotFormatVersion) + ")");
     }
     const auto flags = r.get<std::uint32_t>("the header");
@@ -186,8 +196,8 @@ snapshot::Snapshot readSnapshot(std::istream& in) {
         for (int& n : sf.panels[p]) {
             n = r.get<std::int32_t>("surface panels");
             if (n < 0 || static_cast<std::uint64_t>(n) >= nNodes) {
-                throw RenderError("snapshot file: panel " + std::to_string(p) + " refers to node " + std::to_string(n) +
-                                  " of " + std::to_string(nNodes));
+                throw RenderError("snapshot file: panel " + std::to_string(p) + " refers to node " +
+                                  std::to_string(n) + " of " + std::to_string(nNodes));
             }
         }
     }
@@ -205,8 +215,10 @@ snapshot::Snapshot readSnapshot(std::istream& in) {
 
     if (flags & kFlagGrid) {
         snapshot::GridField g;
-        for (int a = 0; a < 3; ++a) g.origin[a] = r.get<double>("the grid header");
-        for (int a = 0; a < 3; ++a) g.spacing[a] = r.get<double>("the grid header");
+        for (int a = 0; a < 3; ++a)
+            g.origin[a] = r.get<double>("the grid header");
+        for (int a = 0; a < 3; ++a)
+            g.spacing[a] = r.get<double>("the grid header");
         for (int a = 0; a < 3; ++a) {
             g.dims[a] = r.get<std::int32_t>("the grid header");
             if (g.dims[a] < 0) {
@@ -216,8 +228,8 @@ snapshot::Snapshot readSnapshot(std::istream& in) {
         const auto nQ = r.count("grid Q values", 8);
         const auto nVort = r.count("grid vorticity vectors", 24);
         if (nQ != g.pointCount()) {
-            throw RenderError("snapshot file: grid has " + std::to_string(g.pointCount()) + " points but " +
-                              std::to_string(nQ) + " Q values");
+            throw RenderError("snapshot file: grid has " + std::to_string(g.pointCount()) +
+                              " points but " + std::to_string(nQ) + " Q values");
         }
         expectCount(nVort, g.pointCount(), "grid vorticity");
         g.q = r.doubles(nQ, "grid Q values");
@@ -227,7 +239,8 @@ snapshot::Snapshot readSnapshot(std::istream& in) {
     char trailer[4];
     r.bytes(trailer, sizeof trailer, "the trailer");
     if (std::memcmp(trailer, kTrailer, sizeof trailer) != 0 || !r.atEnd()) {
-        throw RenderError("snapshot file: missing or misplaced trailer (file damaged or not version 1)");
+        throw RenderError(
+            "snapshot file: missing or misplaced trailer (file damaged or not version 1)");
     }
     return s;
 }

@@ -25,7 +25,8 @@ double dfOf(double r) {
     const double r2 = r * r;
     if (r2 < 1e-16) return 0.0;
     const double e = std::exp(-r2 / (kCore * kCore));
-    return kGamma / (2.0 * std::numbers::pi) * (-2.0 / (r2 * r) * (1.0 - e) + 2.0 / (r * kCore * kCore) * e);
+    return kGamma / (2.0 * std::numbers::pi) *
+           (-2.0 / (r2 * r) * (1.0 - e) + 2.0 / (r * kCore * kCore) * e);
 }
 
 // Analytic Q of an axisymmetric column: Q = (v_θ/r)·dv_θ/dr = f·(f + r f').
@@ -108,7 +109,8 @@ TEST(NarrowBandSampler, QFromAFiniteDifferenceGradientMatchesAnalytic) {
                 a[c] += h;
                 b[c] -= h;
                 const Vec3 du = (velocity(a) - velocity(b)) / (2.0 * h);
-                for (int r = 0; r < 3; ++r) g[9 * i + 3 * r + c] = du[r];
+                for (int r = 0; r < 3; ++r)
+                    g[9 * i + 3 * r + c] = du[r];
             }
         }
     };
@@ -153,7 +155,8 @@ TEST(NarrowBandSampler, SamplesOnlyNearParticles) {
         ++calls;
         evaluated += pts.size();
         std::fill(g.begin(), g.end(), 0.0);
-        for (std::size_t i = 0; i < pts.size(); ++i) g[9 * i + 1] = -1.0, g[9 * i + 3] = 1.0;  // rigid rotation
+        for (std::size_t i = 0; i < pts.size(); ++i)
+            g[9 * i + 1] = -1.0, g[9 * i + 3] = 1.0;  // rigid rotation
     };
     const GridField g = sampleNarrowBand(band, count);
     EXPECT_EQ(evaluated, active);

@@ -14,7 +14,8 @@ Vec3 direct(const snapshot::ParticleField& p, const Vec3& x) {
     for (std::size_t i = 0; i < p.particleCount(); ++i) {
         const double e = p.coreRadius[i];
         const double rho2 = norm2(x - p.position[i]) / (e * e);
-        w += std::exp(-0.5 * rho2) / (std::pow(2.0 * std::numbers::pi, 1.5) * e * e * e) * p.alpha[i];
+        w += std::exp(-0.5 * rho2) / (std::pow(2.0 * std::numbers::pi, 1.5) * e * e * e) *
+             p.alpha[i];
     }
     return w;
 }
@@ -28,10 +29,12 @@ TEST(ParticleVorticity, MatchesTheDirectKernelSum) {
         p.coreRadius.push_back(0.04 + 0.02 * (i % 3));
     }
     std::vector<Vec3> pts;
-    for (int i = 0; i < 300; ++i) pts.push_back({0.033 * i, 0.2 * std::sin(0.7 * i), 0.1 * std::cos(0.4 * i)});
+    for (int i = 0; i < 300; ++i)
+        pts.push_back({0.033 * i, 0.2 * std::sin(0.7 * i), 0.1 * std::cos(0.4 * i)});
     const auto w = vorticityFromParticles(p, pts);
     double peak = 0.0;
-    for (const Vec3& x : pts) peak = std::max(peak, norm(direct(p, x)));
+    for (const Vec3& x : pts)
+        peak = std::max(peak, norm(direct(p, x)));
     for (std::size_t i = 0; i < pts.size(); ++i) {
         // The cut-off at 4 cores drops at most exp(−8) ≈ 3.4e-4 of a particle's peak; 1e-3 of
         // the field's peak leaves room for several truncated neighbours.

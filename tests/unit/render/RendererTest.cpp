@@ -27,7 +27,8 @@ snapshot::SurfaceField uvSphere(const Vec3& c, double r, int nLat, int nLon) {
         const double th = std::numbers::pi * i / nLat;
         for (int j = 0; j < nLon; ++j) {
             const double ph = 2.0 * std::numbers::pi * j / nLon;
-            s.nodes.push_back(c + r * Vec3{std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), -std::cos(th)});
+            s.nodes.push_back(c + r * Vec3{std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph),
+                                           -std::cos(th)});
         }
     }
     s.nodes.push_back(c + Vec3{0, 0, r});
@@ -35,12 +36,14 @@ snapshot::SurfaceField uvSphere(const Vec3& c, double r, int nLat, int nLon) {
     auto ring = [&](int i, int j) { return 1 + (i - 1) * nLon + (j % nLon); };
     for (int j = 0; j < nLon; ++j) {
         s.panels.push_back({0, ring(1, j + 1), ring(1, j), ring(1, j)});
-        for (int i = 1; i + 1 < nLat; ++i) s.panels.push_back({ring(i, j), ring(i, j + 1), ring(i + 1, j + 1), ring(i + 1, j)});
+        for (int i = 1; i + 1 < nLat; ++i)
+            s.panels.push_back({ring(i, j), ring(i, j + 1), ring(i + 1, j + 1), ring(i + 1, j)});
         s.panels.push_back({ring(nLat - 1, j), ring(nLat - 1, j + 1), top, top});
     }
     for (auto& p : s.panels) {
         Vec3 mid;
-        for (int n : p) mid += 0.25 * s.nodes[n];
+        for (int n : p)
+            mid += 0.25 * s.nodes[n];
         const Vec3 n = snapshot::SurfaceField::isTriangle(p)
                            ? cross(s.nodes[p[1]] - s.nodes[p[0]], s.nodes[p[2]] - s.nodes[p[0]])
                            : cross(s.nodes[p[2]] - s.nodes[p[0]], s.nodes[p[3]] - s.nodes[p[1]]);
@@ -49,7 +52,8 @@ snapshot::SurfaceField uvSphere(const Vec3& c, double r, int nLat, int nLon) {
             if (!snapshot::SurfaceField::isTriangle(p)) std::swap(p[2], p[3]);
         }
     }
-    for (const auto& p : s.panels) s.cp.push_back(s.nodes[p[0]].z - c.z);
+    for (const auto& p : s.panels)
+        s.cp.push_back(s.nodes[p[0]].z - c.z);
     return s;
 }
 
@@ -153,7 +157,8 @@ TEST(Renderer, SphereSilhouetteLandsOnTheProjectedPixels) {
         const Image img = renderSnapshot(s, o);
         const Pinhole cam(*o.camera, o.width, o.height);
         std::vector<std::array<double, 2>> pts;
-        for (const Vec3& p : s.surface.nodes) pts.push_back(cam.pixel(p));
+        for (const Vec3& p : s.surface.nodes)
+            pts.push_back(cam.pixel(p));
         expectBoxNear(silhouette(img, o.background), expectedBox(pts));
     }
 }
@@ -175,9 +180,11 @@ TEST(Renderer, ParticleRingSilhouetteLandsOnTheProjectedPixels) {
         const double r = o.particleScale * s.particles.coreRadius[i];
         for (int a = 0; a < 40; ++a)
             for (int b = 0; b < 80; ++b) {
-                const double th = std::numbers::pi * (a + 0.5) / 40, ph = 2.0 * std::numbers::pi * b / 80;
+                const double th = std::numbers::pi * (a + 0.5) / 40,
+                             ph = 2.0 * std::numbers::pi * b / 80;
                 pts.push_back(cam.pixel(s.particles.position[i] +
-                                        r * Vec3{std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)}));
+                                        r * Vec3{std::sin(th) * std::cos(ph),
+                                                 std::sin(th) * std::sin(ph), std::cos(th)}));
             }
     }
     expectBoxNear(silhouette(img, o.background), expectedBox(pts));
@@ -220,7 +227,8 @@ TEST(Renderer, SliceColoursMatchTheColourMapExactly) {
     g.vorticity.resize(g.pointCount());
     for (int k = 0; k < g.dims[2]; ++k)
         for (int j = 0; j < g.dims[1]; ++j)
-            for (int i = 0; i < g.dims[0]; ++i) g.vorticity[g.index(i, j, k)] = {0.0, i / 20.0, 0.0};
+            for (int i = 0; i < g.dims[0]; ++i)
+                g.vorticity[g.index(i, j, k)] = {0.0, i / 20.0, 0.0};
     s.grid = g;
     RenderOptions o;
     o.width = 300;
@@ -271,7 +279,8 @@ Snapshot combinedSnapshot() {
             const Vec3 t{0.0, -z / rho, y / rho};
             double* G = &g[9 * i];
             const double W[9] = {0, -t.z, t.y, t.z, 0, -t.x, -t.y, t.x, 0};
-            for (int k = 0; k < 9; ++k) G[k] = om * W[k];
+            for (int k = 0; k < 9; ++k)
+                G[k] = om * W[k];
         }
     };
     s.grid = snapshot::sampleQCriterion(s.particles, grad, {.spacing = 0.02, .bandCores = 4.0});
@@ -298,9 +307,11 @@ TEST(Renderer, QIsosurfaceOfTheRingTubeHasOutwardNormalsAndTheExactRadius) {
     // half a cell bounds it.
     EXPECT_LT(worstRadius, 0.5 * 0.02);
     const double exactArea = 4.0 * std::numbers::pi * std::numbers::pi * 0.6 * tube;
-    std::printf("Q ring tube: %zu triangles, area %.5f m^2 vs exact %.5f m^2, worst radial error %.4f m\n",
-                m.triangles.size(), m.area(), exactArea, worstRadius);
-    // The radius error above (≤ 7 % of the tube radius at worst, less on average) carries into the area.
+    std::printf(
+        "Q ring tube: %zu triangles, area %.5f m^2 vs exact %.5f m^2, worst radial error %.4f m\n",
+        m.triangles.size(), m.area(), exactArea, worstRadius);
+    // The radius error above (≤ 7 % of the tube radius at worst, less on average) carries into the
+    // area.
     EXPECT_NEAR(m.area(), exactArea, 0.05 * exactArea);
 }
 
@@ -351,7 +362,8 @@ TEST(Renderer, OverlayShowsHeaderAndOneColourBarPerColouredLayer) {
     // Header text is drawn in the strip above the scene.
     int ink = 0;
     for (int y = 0; y < info.viewportY; ++y)
-        for (int x = 0; x < img.width; ++x) ink += img.pixel(x, y)[0] < 100 ? 1 : 0;
+        for (int x = 0; x < img.width; ++x)
+            ink += img.pixel(x, y)[0] < 100 ? 1 : 0;
     EXPECT_GT(ink, 50);
     for (ViewPreset v : {ViewPreset::Side, ViewPreset::Top, ViewPreset::Back}) {
         o.view = v;
@@ -392,13 +404,15 @@ TEST(Renderer, SliceFromParticlesAloneShowsTheRingCores) {
     for (int y = 0; y < img.height; ++y)
         for (int x = 0; x < img.width; ++x) {
             const std::uint8_t* p = img.pixel(x, y);
-            if (std::abs(p[0] - top.r) + std::abs(p[1] - top.g) + std::abs(p[2] - top.b) > 60) continue;
+            if (std::abs(p[0] - top.r) + std::abs(p[1] - top.g) + std::abs(p[2] - top.b) > 60)
+                continue;
             ++bright;
             // Distance of the pixel from the projected ring (radius 0.6 m at depth 4 m).
             const auto c = cam.pixel({2.0, 0.0, 0.0});
             const auto e = cam.pixel({2.0, 0.0, 0.6});
             const double ringPx = std::abs(e[1] - c[1]);
-            if (std::abs(std::hypot(x + 0.5 - c[0], y + 0.5 - c[1]) - ringPx) < 0.06 / 0.6 * ringPx) ++onRing;
+            if (std::abs(std::hypot(x + 0.5 - c[0], y + 0.5 - c[1]) - ringPx) < 0.06 / 0.6 * ringPx)
+                ++onRing;
         }
     EXPECT_GT(bright, 20);
     EXPECT_EQ(onRing, bright);
@@ -428,7 +442,8 @@ TEST(Renderer, RenderKeyTellsOptionsApart) {
 
 TEST(Renderer, MirrorsAHalfDomainSnapshot) {
     Snapshot s = ringSnapshot(12, 0.3, 0.05);
-    for (auto& p : s.particles.position) p.y += 0.6;  // all at y > 0
+    for (auto& p : s.particles.position)
+        p.y += 0.6;  // all at y > 0
     s.symmetricAboutY0 = true;
     RenderOptions o;
     o.width = 300;

@@ -26,7 +26,8 @@ struct Element {
         std::vector<const Element*> out;
         for (const auto& c : children) {
             if (c->name == n) out.push_back(c.get());
-            for (const Element* d : c->all(n)) out.push_back(d);
+            for (const Element* d : c->all(n))
+                out.push_back(d);
         }
         return out;
     }
@@ -39,13 +40,18 @@ struct Element {
 
 std::unique_ptr<Element> parseXml(const std::string& s) {
     std::size_t i = 0;
-    auto fail = [&](const std::string& why) { throw std::runtime_error(why + " at offset " + std::to_string(i)); };
+    auto fail = [&](const std::string& why) {
+        throw std::runtime_error(why + " at offset " + std::to_string(i));
+    };
     auto skipSpace = [&] {
-        while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+        while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i])))
+            ++i;
     };
     auto name = [&] {
         const std::size_t b = i;
-        while (i < s.size() && (std::isalnum(static_cast<unsigned char>(s[i])) || s[i] == '_' || s[i] == ':')) ++i;
+        while (i < s.size() &&
+               (std::isalnum(static_cast<unsigned char>(s[i])) || s[i] == '_' || s[i] == ':'))
+            ++i;
         if (b == i) fail("expected a name");
         return s.substr(b, i - b);
     };
@@ -62,7 +68,8 @@ std::unique_ptr<Element> parseXml(const std::string& s) {
         const std::size_t lt = s.find('<', i);
         if (lt == std::string::npos) {
             for (; i < s.size(); ++i)
-                if (!std::isspace(static_cast<unsigned char>(s[i]))) fail("text after the root element");
+                if (!std::isspace(static_cast<unsigned char>(s[i])))
+                    fail("text after the root element");
             break;
         }
         cur->text += s.substr(i, lt - i);
@@ -110,7 +117,8 @@ std::vector<double> numbers(const Element* e) {
     std::istringstream in(e->text);
     std::vector<double> v;
     double x;
-    while (in >> x) v.push_back(x);
+    while (in >> x)
+        v.push_back(x);
     if (!in.eof()) throw std::runtime_error("non-numeric text in " + e->name);
     return v;
 }

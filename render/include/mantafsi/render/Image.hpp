@@ -8,12 +8,14 @@ namespace mantafsi::render {
 
 /// An 8-bit RGBA image, rows stored top row first, 4 bytes per pixel (R, G, B, A).
 struct Image {
-    int width = 0;                    ///< Pixels per row.
-    int height = 0;                   ///< Number of rows.
-    std::vector<std::uint8_t> rgba;   ///< width·height·4 bytes.
+    int width = 0;                   ///< Pixels per row.
+    int height = 0;                  ///< Number of rows.
+    std::vector<std::uint8_t> rgba;  ///< width·height·4 bytes.
 
     /// Pointer to pixel (x, y), y counted from the top row.
-    std::uint8_t* pixel(int x, int y) { return rgba.data() + 4 * (static_cast<std::size_t>(y) * width + x); }
+    std::uint8_t* pixel(int x, int y) {
+        return rgba.data() + 4 * (static_cast<std::size_t>(y) * width + x);
+    }
     /// Read-only pointer to pixel (x, y), y counted from the top row.
     const std::uint8_t* pixel(int x, int y) const {
         return rgba.data() + 4 * (static_cast<std::size_t>(y) * width + x);

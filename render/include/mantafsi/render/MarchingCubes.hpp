@@ -11,9 +11,10 @@ namespace mantafsi::render {
 
 /// A triangle mesh with per-vertex normals, in the frame and units of the field it came from.
 struct TriangleMesh {
-    std::vector<Vec3> positions;              ///< Vertex positions, m.
-    std::vector<Vec3> normals;                ///< Unit vertex normals (shading), one per position.
-    std::vector<std::array<int, 3>> triangles;///< Vertex indices, counter-clockwise seen from the normal side.
+    std::vector<Vec3> positions;  ///< Vertex positions, m.
+    std::vector<Vec3> normals;    ///< Unit vertex normals (shading), one per position.
+    std::vector<std::array<int, 3>>
+        triangles;  ///< Vertex indices, counter-clockwise seen from the normal side.
 
     /// Sum of the triangle areas, m².
     double area() const;
@@ -23,10 +24,10 @@ struct TriangleMesh {
 
 /// A read-only view of a scalar field on a uniform grid (layout of snapshot::GridField).
 struct ScalarGridView {
-    Vec3 origin;                        ///< Position of point (0, 0, 0), m.
-    Vec3 spacing{1.0, 1.0, 1.0};        ///< Point spacing per axis, m (positive).
-    std::array<int, 3> dims{0, 0, 0};   ///< Points per axis.
-    const double* values = nullptr;     ///< dims[0]·dims[1]·dims[2] values, i fastest.
+    Vec3 origin;                       ///< Position of point (0, 0, 0), m.
+    Vec3 spacing{1.0, 1.0, 1.0};       ///< Point spacing per axis, m (positive).
+    std::array<int, 3> dims{0, 0, 0};  ///< Points per axis.
+    const double* values = nullptr;    ///< dims[0]·dims[1]·dims[2] values, i fastest.
 };
 
 /// The Q values of a sampled grid as a scalar view (the grid must outlive the view).

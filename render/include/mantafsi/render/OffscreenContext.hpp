@@ -16,7 +16,7 @@ inline constexpr int kMaxImageSize = 2048;
 /// depth buffer. Needs no display and no GPU. One context belongs to one thread: create it,
 /// bind and draw on the same thread; the destructor releases it. Not copyable or movable.
 class OffscreenContext {
-public:
+  public:
     /// Creates the context; throws RenderError if OSMesa cannot create one.
     OffscreenContext();
     ~OffscreenContext();
@@ -38,7 +38,7 @@ public:
     /// This thread's context, created on first use and destroyed when the thread ends.
     static OffscreenContext& forThisThread();
 
-private:
+  private:
     osmesa_context* context_ = nullptr;
     std::vector<std::uint8_t> buffer_;
     int width_ = 0;

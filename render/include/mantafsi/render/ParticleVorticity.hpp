@@ -16,7 +16,8 @@ inline constexpr double kVorticityCutoffCores = 4.0;
 /// truncated at kVorticityCutoffCores·ε_i; 1/s, inertial frame. With mirrorAboutY0 the mirror
 /// image of every particle (y → −y, α → (−α_x, α_y, −α_z)) is added, as for a half-domain
 /// snapshot. Uses a uniform bucket grid, so the cost is about (points + particles) × neighbours.
-std::vector<Vec3> vorticityFromParticles(const snapshot::ParticleField& particles, std::span<const Vec3> points,
+std::vector<Vec3> vorticityFromParticles(const snapshot::ParticleField& particles,
+                                         std::span<const Vec3> points,
                                          bool mirrorAboutY0 = false);
 
 }  // namespace mantafsi::render

@@ -8,7 +8,7 @@ namespace mantafsi::render {
 /// Bad input to the renderer or an I/O failure (unreadable snapshot, image too large, no GL
 /// context). The message is written for the user: it names the field or file and the fix.
 class RenderError : public std::runtime_error {
-public:
+  public:
     explicit RenderError(const std::string& what) : std::runtime_error(what) {}
 };
 

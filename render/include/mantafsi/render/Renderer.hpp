@@ -28,7 +28,8 @@ unsigned parseLayers(std::string_view list);
 
 /// What colours the particles.
 enum class ParticleColour {
-    VorticityMagnitude,  ///< |ω(x_i)|, 1/s (from the particles' kernel sum when the snapshot has none).
+    VorticityMagnitude,  ///< |ω(x_i)|, 1/s (from the particles' kernel sum when the snapshot has
+                         ///< none).
     Strength,            ///< |α_i|, m³/s.
 };
 
@@ -43,46 +44,46 @@ enum class SliceQuantity {
 /// An axis-aligned slice plane. Values come from the sampled grid's vorticity (trilinear) when
 /// the snapshot has it, else from the particles' Gaussian kernel sum (ParticleVorticity.hpp).
 struct SlicePlane {
-    int normalAxis = 1;                  ///< 0 = x, 1 = y, 2 = z.
-    std::optional<double> position;      ///< Plane coordinate, m; empty = middle of the data.
+    int normalAxis = 1;              ///< 0 = x, 1 = y, 2 = z.
+    std::optional<double> position;  ///< Plane coordinate, m; empty = middle of the data.
     SliceQuantity quantity = SliceQuantity::Magnitude;  ///< What is shown.
 };
 
 /// Everything a picture depends on besides the snapshot. Equal options and snapshot give
 /// byte-identical images.
 struct RenderOptions {
-    int width = 1024;                     ///< Image width, pixels, 1…kMaxImageSize.
-    int height = 768;                     ///< Image height, pixels, 1…kMaxImageSize.
+    int width = 1024;  ///< Image width, pixels, 1…kMaxImageSize.
+    int height = 768;  ///< Image height, pixels, 1…kMaxImageSize.
     unsigned layers = kLayerSurface | kLayerParticles;  ///< Layers to draw (Layer bits).
-    ViewPreset view = ViewPreset::Iso;    ///< Preset used when camera is empty.
-    std::optional<Camera> camera;         ///< Free camera; overrides view.
-    double fovYDegrees = 30.0;            ///< Field of view of preset cameras, degrees.
-    double qIso = 1.0;                    ///< Q isovalue, 1/s².
-    bool surfaceByCp = true;              ///< Colour the body by C_p (when the snapshot has it).
+    ViewPreset view = ViewPreset::Iso;                  ///< Preset used when camera is empty.
+    std::optional<Camera> camera;                       ///< Free camera; overrides view.
+    double fovYDegrees = 30.0;  ///< Field of view of preset cameras, degrees.
+    double qIso = 1.0;          ///< Q isovalue, 1/s².
+    bool surfaceByCp = true;    ///< Colour the body by C_p (when the snapshot has it).
     ParticleColour particleColour = ParticleColour::VorticityMagnitude;  ///< Particle colouring.
-    double particleScale = 0.5;           ///< Drawn sphere radius / core radius ε_i.
-    SlicePlane slice;                     ///< The slice of kLayerSlice.
-    std::optional<double> colourMax;      ///< Fixed top of every colour range (else from the data).
-    bool overlay = true;                  ///< Header (case, time) and colour bars.
-    int supersample = 2;                  ///< Rendered at this factor and box-filtered (1…4).
-    Rgb background{255, 255, 255};        ///< Background colour.
+    double particleScale = 0.5;       ///< Drawn sphere radius / core radius ε_i.
+    SlicePlane slice;                 ///< The slice of kLayerSlice.
+    std::optional<double> colourMax;  ///< Fixed top of every colour range (else from the data).
+    bool overlay = true;              ///< Header (case, time) and colour bars.
+    int supersample = 2;              ///< Rendered at this factor and box-filtered (1…4).
+    Rgb background{255, 255, 255};    ///< Background colour.
 };
 
 /// A colour bar shown on an image.
 struct ColourBar {
-    std::string title;   ///< Quantity and unit, e.g. "|omega| [1/s]".
-    ColourScale scale;   ///< Values and colour map.
+    std::string title;  ///< Quantity and unit, e.g. "|omega| [1/s]".
+    ColourScale scale;  ///< Values and colour map.
 };
 
 /// How a picture was made (for callers that annotate it or test it).
 struct FrameInfo {
-    Camera camera;                   ///< Camera used (the fitted preset or the free camera).
-    int viewportX = 0;               ///< Scene viewport left edge, pixels from the image left.
-    int viewportY = 0;               ///< Scene viewport top edge, pixels from the image top.
-    int viewportWidth = 0;           ///< Scene viewport width, pixels.
-    int viewportHeight = 0;          ///< Scene viewport height, pixels.
-    std::vector<ColourBar> bars;     ///< Colour bars, in drawing order.
-    std::size_t qTriangles = 0;      ///< Triangles of the Q isosurface (0 without kLayerQ).
+    Camera camera;                ///< Camera used (the fitted preset or the free camera).
+    int viewportX = 0;            ///< Scene viewport left edge, pixels from the image left.
+    int viewportY = 0;            ///< Scene viewport top edge, pixels from the image top.
+    int viewportWidth = 0;        ///< Scene viewport width, pixels.
+    int viewportHeight = 0;       ///< Scene viewport height, pixels.
+    std::vector<ColourBar> bars;  ///< Colour bars, in drawing order.
+    std::size_t qTriangles = 0;   ///< Triangles of the Q isosurface (0 without kLayerQ).
 };
 
 /// A canonical text form of every option (exact decimal values), equal exactly when the
@@ -91,11 +92,14 @@ std::string renderKey(const RenderOptions& options);
 
 /// Renders a snapshot off screen with this thread's OSMesa context. Throws RenderError for
 /// bad options (size, layers without the data they need, e.g. kLayerQ without a grid).
-Image renderSnapshot(const snapshot::Snapshot& snapshot, const RenderOptions& options, FrameInfo* info = nullptr);
+Image renderSnapshot(const snapshot::Snapshot& snapshot,
+                     const RenderOptions& options,
+                     FrameInfo* info = nullptr);
 
 /// Reads a snapshot file (SnapshotFile.hpp), renders it and writes a PNG: the CLI's
 /// `mantafsi render SNAPSHOT` entry point. Throws RenderError naming the file on failure.
-void renderSnapshotFile(const std::filesystem::path& snapshotPath, const std::filesystem::path& pngPath,
+void renderSnapshotFile(const std::filesystem::path& snapshotPath,
+                        const std::filesystem::path& pngPath,
                         const RenderOptions& options);
 
 }  // namespace mantafsi::render

@@ -28,9 +28,9 @@ void writeGridVti(std::ostream& out, const snapshot::GridField& grid, double tim
 
 /// One dataset of a ParaView collection (.pvd).
 struct PvdEntry {
-    double time = 0.0;   ///< Simulated time, s.
-    int part = 0;        ///< Part number (one per kind of dataset, e.g. 0 surface, 1 particles, 2 grid).
-    std::string file;    ///< Path of the dataset, relative to the .pvd file.
+    double time = 0.0;  ///< Simulated time, s.
+    int part = 0;  ///< Part number (one per kind of dataset, e.g. 0 surface, 1 particles, 2 grid).
+    std::string file;  ///< Path of the dataset, relative to the .pvd file.
 };
 
 /// A ParaView collection (.pvd) indexing datasets by time and part.
@@ -39,7 +39,8 @@ void writePvd(std::ostream& out, const std::vector<PvdEntry>& entries);
 /// Writes "<stem>_surface.vtu", "<stem>_particles.vtp" and "<stem>_grid.vti" into directory
 /// (each only when the snapshot has that data) and returns the PVD entries for them (parts
 /// 0, 1, 2; files relative to directory). Throws RenderError naming a file it cannot write.
-std::vector<PvdEntry> writeVtkFiles(const snapshot::Snapshot& snapshot, const std::filesystem::path& directory,
+std::vector<PvdEntry> writeVtkFiles(const snapshot::Snapshot& snapshot,
+                                    const std::filesystem::path& directory,
                                     const std::string& stem);
 
 }  // namespace mantafsi::render

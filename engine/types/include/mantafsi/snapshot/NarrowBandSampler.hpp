@@ -26,7 +26,8 @@ namespace mantafsi::snapshot {
 /// per point, gradients[9·i + 3·r + c] = ∂u_r/∂x_c at points[i], 1/s (r, c = 0, 1, 2 for x, y, z).
 /// May be called many times; each call is independent, so an implementation may parallelise
 /// inside a call. It must not keep the spans.
-using VelocityGradientFn = std::function<void(std::span<const Vec3> points, std::span<double> gradients)>;
+using VelocityGradientFn =
+    std::function<void(std::span<const Vec3> points, std::span<double> gradients)>;
 
 /// Q-criterion of one velocity-gradient tensor g (row-major ∂u_r/∂x_c, 1/s):
 /// Q = ½(‖Ω‖² − ‖S‖²), S = ½(g + gᵀ), Ω = ½(g − gᵀ), Frobenius norms; result in 1/s².
@@ -51,24 +52,27 @@ inline Vec3 vorticityFromGradient(const double* g) {
 
 /// How the narrow-band grid is laid out.
 struct NarrowBandOptions {
-    double spacing = 0.0;     ///< Grid spacing, m, all axes; 0 = half the median core radius,
-                              ///< coarsened as needed to stay within maxGridPoints.
-    double bandCores = 3.0;   ///< Band half-width around each particle, in its core radii ε_i.
-    int blockSize = 8;        ///< Points per block edge; blocks are the unit of sampling.
+    double spacing = 0.0;    ///< Grid spacing, m, all axes; 0 = half the median core radius,
+                             ///< coarsened as needed to stay within maxGridPoints.
+    double bandCores = 3.0;  ///< Band half-width around each particle, in its core radii ε_i.
+    int blockSize = 8;       ///< Points per block edge; blocks are the unit of sampling.
     std::size_t maxGridPoints = std::size_t{1} << 24;  ///< Named limit on the dense grid size.
-    std::size_t batchPoints = 16384;  ///< Points handed to one VelocityGradientFn call (at least one block).
+    std::size_t batchPoints =
+        16384;  ///< Points handed to one VelocityGradientFn call (at least one block).
 };
 
 /// A block of grid points: first point index per axis and the number of points per axis.
 struct GridBlock {
     std::array<int, 3> first{0, 0, 0};  ///< Index of the block's first point per axis.
-    std::array<int, 3> count{0, 0, 0};  ///< Number of points per axis (≤ blockSize at the grid end).
+    std::array<int, 3> count{0, 0,
+                             0};  ///< Number of points per axis (≤ blockSize at the grid end).
 };
 
 /// The grid enclosing the band and the blocks that touch it.
 struct NarrowBand {
-    GridField grid;                  ///< Grid geometry (origin, spacing, dims); arrays left empty.
-    std::vector<GridBlock> blocks;   ///< Blocks within bandCores·ε_i of some particle, in i-j-k order.
+    GridField grid;  ///< Grid geometry (origin, spacing, dims); arrays left empty.
+    std::vector<GridBlock>
+        blocks;  ///< Blocks within bandCores·ε_i of some particle, in i-j-k order.
 
     /// Number of grid points inside the listed blocks (what sampling evaluates).
     std::size_t activePointCount() const {
@@ -82,8 +86,8 @@ struct NarrowBand {
 
 /// Lays out the grid around the particles and lists the blocks within bandCores·ε_i of a
 /// particle. Throws std::invalid_argument, naming the field, for unusable input (no particles,
-/// mismatched arrays, a non-finite position, a non-positive core radius, an explicit spacing whose grid exceeds
-/// maxGridPoints).
+/// mismatched arrays, a non-finite position, a non-positive core radius, an explicit spacing whose
+/// grid exceeds maxGridPoints).
 inline NarrowBand planNarrowBand(const ParticleField& particles, const NarrowBandOptions& options) {
     const std::size_t n = particles.particleCount();
     if (n == 0) {
@@ -91,12 +95,13 @@ inline NarrowBand planNarrowBand(const ParticleField& particles, const NarrowBan
     }
     if (particles.coreRadius.size() != n) {
         throw std::invalid_argument("narrow band: particles.coreRadius has " +
-                                    std::to_string(particles.coreRadius.size()) + " entries, expected " +
-                                    std::to_string(n));
+                                    std::to_string(particles.coreRadius.size()) +
+                                    " entries, expected " + std::to_string(n));
     }
     if (options.blockSize < 1 || options.bandCores <= 0.0 || !(options.spacing >= 0.0)) {
         throw std::invalid_argument(
-            "narrow band: options need blockSize >= 1, bandCores > 0 and spacing >= 0 (0 = automatic)");
+            "narrow band: options need blockSize >= 1, bandCores > 0 and spacing >= 0 (0 = "
+            "automatic)");
     }
     Vec3 lo = particles.position[0];
     Vec3 hi = lo;
@@ -104,11 +109,13 @@ inline NarrowBand planNarrowBand(const ParticleField& particles, const NarrowBan
         const double eps = particles.coreRadius[p];
         if (!(eps > 0.0) || !std::isfinite(eps)) {
             throw std::invalid_argument("narrow band: particles.coreRadius[" + std::to_string(p) +
-                                        "] = " + std::to_string(eps) + " must be positive and finite");
+                                        "] = " + std::to_string(eps) +
+                                        " must be positive and finite");
         }
         const Vec3& x = particles.position[p];
         if (!std::isfinite(x.x) || !std::isfinite(x.y) || !std::isfinite(x.z)) {
-            throw std::invalid_argument("narrow band: particles.position[" + std::to_string(p) + "] is not finite");
+            throw std::invalid_argument("narrow band: particles.position[" + std::to_string(p) +
+                                        "] is not finite");
         }
         const double reach = options.bandCores * eps;
         for (int a = 0; a < 3; ++a) {
@@ -120,7 +127,8 @@ inline NarrowBand planNarrowBand(const ParticleField& particles, const NarrowBan
     double h = options.spacing;
     if (automatic) {
         std::vector<double> cores = particles.coreRadius;
-        std::nth_element(cores.begin(), cores.begin() + static_cast<std::ptrdiff_t>(n / 2), cores.end());
+        std::nth_element(cores.begin(), cores.begin() + static_cast<std::ptrdiff_t>(n / 2),
+                         cores.end());
         h = 0.5 * cores[n / 2];
     }
     NarrowBand band;
@@ -151,7 +159,8 @@ inline NarrowBand planNarrowBand(const ParticleField& particles, const NarrowBan
         h *= 1.1;
     }
     const int bs = options.blockSize;
-    const std::array<int, 3> nb{(g.dims[0] + bs - 1) / bs, (g.dims[1] + bs - 1) / bs, (g.dims[2] + bs - 1) / bs};
+    const std::array<int, 3> nb{(g.dims[0] + bs - 1) / bs, (g.dims[1] + bs - 1) / bs,
+                                (g.dims[2] + bs - 1) / bs};
     std::vector<std::uint8_t> marked(static_cast<std::size_t>(nb[0]) * nb[1] * nb[2], 0);
     for (std::size_t p = 0; p < n; ++p) {
         const double reach = options.bandCores * particles.coreRadius[p];
@@ -167,7 +176,9 @@ inline NarrowBand planNarrowBand(const ParticleField& particles, const NarrowBan
         for (int k = b0[2]; k <= b1[2]; ++k) {
             for (int j = b0[1]; j <= b1[1]; ++j) {
                 for (int i = b0[0]; i <= b1[0]; ++i) {
-                    marked[static_cast<std::size_t>(i) + nb[0] * (static_cast<std::size_t>(j) + nb[1] * static_cast<std::size_t>(k))] = 1;
+                    marked[static_cast<std::size_t>(i) +
+                           nb[0] * (static_cast<std::size_t>(j) +
+                                    nb[1] * static_cast<std::size_t>(k))] = 1;
                 }
             }
         }
@@ -175,7 +186,9 @@ inline NarrowBand planNarrowBand(const ParticleField& particles, const NarrowBan
     for (int k = 0; k < nb[2]; ++k) {
         for (int j = 0; j < nb[1]; ++j) {
             for (int i = 0; i < nb[0]; ++i) {
-                if (marked[static_cast<std::size_t>(i) + nb[0] * (static_cast<std::size_t>(j) + nb[1] * static_cast<std::size_t>(k))] == 0) {
+                if (marked[static_cast<std::size_t>(i) +
+                           nb[0] * (static_cast<std::size_t>(j) +
+                                    nb[1] * static_cast<std::size_t>(k))] == 0) {
                     continue;
                 }
                 GridBlock b;
@@ -192,7 +205,8 @@ inline NarrowBand planNarrowBand(const ParticleField& particles, const NarrowBan
 
 /// Samples Q and vorticity at every point of the band's blocks through gradient; the other
 /// grid points hold 0 (far-field value). Returns the filled grid.
-inline GridField sampleNarrowBand(const NarrowBand& band, const VelocityGradientFn& gradient,
+inline GridField sampleNarrowBand(const NarrowBand& band,
+                                  const VelocityGradientFn& gradient,
                                   std::size_t batchPoints = 16384) {
     GridField out = band.grid;
     out.q.assign(out.pointCount(), 0.0);
@@ -232,7 +246,8 @@ inline GridField sampleNarrowBand(const NarrowBand& band, const VelocityGradient
 
 /// Plans the band around the particles and samples Q and vorticity in it (see planNarrowBand
 /// and sampleNarrowBand); the usual entry point.
-inline GridField sampleQCriterion(const ParticleField& particles, const VelocityGradientFn& gradient,
+inline GridField sampleQCriterion(const ParticleField& particles,
+                                  const VelocityGradientFn& gradient,
                                   const NarrowBandOptions& options = {}) {
     return sampleNarrowBand(planNarrowBand(particles, options), gradient, options.batchPoints);
 }

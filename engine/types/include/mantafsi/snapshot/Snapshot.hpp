@@ -23,8 +23,8 @@ namespace mantafsi::snapshot {
 struct SurfaceField {
     std::vector<Vec3> nodes;                 ///< Current (deformed) node positions, m.
     std::vector<std::array<int, 4>> panels;  ///< Node indices of each panel.
-    std::vector<double> cp;                  ///< Per panel: pressure coefficient C_p, -; empty = none.
-    std::vector<Vec3> displacement;          ///< Per node: current − reference position, m; empty = none.
+    std::vector<double> cp;          ///< Per panel: pressure coefficient C_p, -; empty = none.
+    std::vector<Vec3> displacement;  ///< Per node: current − reference position, m; empty = none.
 
     /// Number of panels.
     std::size_t panelCount() const { return panels.size(); }
@@ -35,10 +35,10 @@ struct SurfaceField {
 /// Vortex particles in structure-of-arrays layout; all arrays have particleCount() entries,
 /// except vorticityMagnitude, which is either empty or full.
 struct ParticleField {
-    std::vector<Vec3> position;               ///< Particle positions x_i, m.
-    std::vector<Vec3> alpha;                  ///< Vector strengths α_i (circulation × length), m³/s.
-    std::vector<double> coreRadius;           ///< Gaussian core sizes ε_i, m (SPEC §3.2).
-    std::vector<double> vorticityMagnitude;   ///< |ω(x_i)|, 1/s; empty when not computed.
+    std::vector<Vec3> position;      ///< Particle positions x_i, m.
+    std::vector<Vec3> alpha;         ///< Vector strengths α_i (circulation × length), m³/s.
+    std::vector<double> coreRadius;  ///< Gaussian core sizes ε_i, m (SPEC §3.2).
+    std::vector<double> vorticityMagnitude;  ///< |ω(x_i)|, 1/s; empty when not computed.
 
     /// Number of particles.
     std::size_t particleCount() const { return position.size(); }
@@ -51,11 +51,11 @@ struct ParticleField {
 /// around the particles, see NarrowBandSampler.hpp) hold q = 0 and vorticity = 0, which is the
 /// far-field value of both.
 struct GridField {
-    Vec3 origin;                         ///< Position of point (0, 0, 0), m.
-    Vec3 spacing{1.0, 1.0, 1.0};         ///< Distance between neighbouring points per axis, m.
-    std::array<int, 3> dims{0, 0, 0};    ///< Number of points per axis.
-    std::vector<double> q;               ///< Q-criterion ½(‖Ω‖² − ‖S‖²) per point, 1/s².
-    std::vector<Vec3> vorticity;         ///< Vorticity ω = ∇ × u per point, 1/s; empty = none.
+    Vec3 origin;                       ///< Position of point (0, 0, 0), m.
+    Vec3 spacing{1.0, 1.0, 1.0};       ///< Distance between neighbouring points per axis, m.
+    std::array<int, 3> dims{0, 0, 0};  ///< Number of points per axis.
+    std::vector<double> q;        ///< Q-criterion ½(‖Ω‖² − ‖S‖²) per point, 1/s².
+    std::vector<Vec3> vorticity;  ///< Vorticity ω = ∇ × u per point, 1/s; empty = none.
 
     /// Total number of points.
     std::size_t pointCount() const {
@@ -66,7 +66,8 @@ struct GridField {
     std::size_t index(int i, int j, int k) const {
         return static_cast<std::size_t>(i) +
                static_cast<std::size_t>(dims[0]) *
-                   (static_cast<std::size_t>(j) + static_cast<std::size_t>(dims[1]) * static_cast<std::size_t>(k));
+                   (static_cast<std::size_t>(j) +
+                    static_cast<std::size_t>(dims[1]) * static_cast<std::size_t>(k));
     }
     /// Position of point (i, j, k), m.
     Vec3 point(int i, int j, int k) const {

@@ -20,6 +20,11 @@ struct NodeFrame {
 /// Where the interface points sit around a node and how many there are. Use both offsets: with
 /// only one the points of a straight beam are coplanar, the mapping then drops the normal
 /// polynomial axis, and rotations out of that plane are no longer reproduced exactly.
+/// Mapping these points: give RbfMappingOptions::supportRadius of the order of the span (e.g.
+/// 0.45 m for a 0.6 m spar). A section carries only 4 points, so interpolating across it leaves
+/// an error ~ (section size / support radius)^2 that more points do not remove; spacing-based
+/// radii are too small here (tests/verification/interface/BeamPointsConvergenceTest.cpp:
+/// 1.0e-3 m at 0.12 m support vs 5.6e-5 m at 0.6 m, 50 mm tip deflection, 0.3 rad pitch).
 struct BeamPointOptions {
     /// Requested number of interface points (SPEC §5 baseline 80). The generator selects
     /// floor(targetPointCount / pointsPerNode) nodes; fewer points result when the beams have

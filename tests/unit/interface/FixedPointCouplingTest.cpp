@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <vector>
 
@@ -209,6 +210,41 @@ TEST(FixedPointCoupling, IqnIlsStartsWithOmega0ThenTakesQuasiNewtonSteps) {
     // A scalar affine map is solved by the first secant step: 3 evaluations.
     EXPECT_EQ(rec.iterations, 3);
     EXPECT_TRUE(rec.converged);
+}
+
+TEST(FixedPointCoupling, AitkenAndIqnIlsSolveANonlinearMapIqnIlsInFewerEvaluations) {
+    // d~_i = -c_i d_i + 0.5 sin(d_{i+1}) + 1 + 0.2 d_i^2 / (1 + d_i^2), slopes c_i from 0.5 to 8:
+    // divergent without relaxation, and no single omega suits every component.
+    const int n = 6;
+    auto s = [](const std::vector<double>& d) {
+        std::vector<double> out(d.size());
+        for (std::size_t i = 0; i < d.size(); ++i) {
+            const double next = d[(i + 1) % d.size()];
+            constexpr double c[] = {0.5, 1.0, 2.0, 4.0, 8.0, 3.0};
+            out[i] = -c[i] * d[i] + 0.5 * std::sin(next) + 1.0 + 0.2 * d[i] * d[i] / (1.0 + d[i] * d[i]);
+        }
+        return out;
+    };
+    int evaluations[2] = {0, 0};
+    for (int which = 0; which < 2; ++which) {
+        CouplingSettings cfg;
+        cfg.scheme = which == 0 ? CouplingScheme::Aitken : CouplingScheme::IqnIls;
+        cfg.absoluteTolerance = 1e-12;
+        cfg.relativeTolerance = 0.0;
+        cfg.maxIterations = 100;
+        cfg.policy = NonConvergencePolicy::Fail;
+        FixedPointCoupling c(n, cfg);
+        std::vector<double> d;
+        const auto rec = runStep(c, 0, s, &d);
+        EXPECT_TRUE(rec.converged);
+        const auto check = s(d);
+        for (int i = 0; i < n; ++i) {
+            EXPECT_NEAR(check[static_cast<std::size_t>(i)], d[static_cast<std::size_t>(i)], 1e-10);
+        }
+        evaluations[which] = rec.iterations;
+    }
+    std::printf("[ nonlinear ] Aitken %d evaluations, IQN-ILS %d\n", evaluations[0], evaluations[1]);
+    EXPECT_LT(evaluations[1], evaluations[0]);
 }
 
 }  // namespace

@@ -2,10 +2,10 @@
 // 1200 and 5000 panels, plus a deformed-body GMRES solve preconditioned by the old LU.
 // Run: OMP_NUM_THREADS=<n> build/<dir>/bench/panel/mantafsi_panel_bench
 
+#include <benchmark/benchmark.h>
+
 #include <cmath>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "PanelTestMeshes.hpp"
 #include "mantafsi/panel/PanelSolver.hpp"

@@ -12,7 +12,9 @@ constexpr Real kInv4Pi = 0.25 / std::numbers::pi;
 // Relative edge length below which an edge is the collapsed side of a triangle.
 constexpr Real kDegenerateEdge = 1e-12;
 
-int edgeCount(const PanelShape& panel) { return panel.triangle ? 3 : 4; }
+int edgeCount(const PanelShape& panel) {
+    return panel.triangle ? 3 : 4;
+}
 
 // Solid angle of the polygon `q` (3 or 4 corners, fan from corner 0) seen from P.
 Real polygonSolidAngle(const std::array<Vec3, 4>& q, bool triangle, const Vec3& P) {
@@ -85,7 +87,10 @@ Real doubletPotential(const PanelShape& panel, const Vec3& P, Real farFieldRatio
     return kInv4Pi * polygonSolidAngle(panel.node, panel.triangle, P);
 }
 
-void panelPotentials(const PanelShape& panel, const Vec3& P, Real farFieldRatio, Real& sourcePhi,
+void panelPotentials(const PanelShape& panel,
+                     const Vec3& P,
+                     Real farFieldRatio,
+                     Real& sourcePhi,
                      Real& doubletPhi) {
     const Vec3 r = P - panel.centroid;
     const Real d2 = norm2(r);

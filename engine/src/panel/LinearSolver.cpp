@@ -7,8 +7,15 @@
 
 extern "C" {
 void dgetrf_(const int* m, const int* n, double* a, const int* lda, int* ipiv, int* info);
-void dgetrs_(const char* trans, const int* n, const int* nrhs, const double* a, const int* lda,
-             const int* ipiv, double* b, const int* ldb, int* info);
+void dgetrs_(const char* trans,
+             const int* n,
+             const int* nrhs,
+             const double* a,
+             const int* lda,
+             const int* ipiv,
+             double* b,
+             const int* ldb,
+             int* info);
 }
 
 namespace mantafsi::panel {
@@ -22,10 +29,10 @@ void LuFactorization::factor(const Eigen::MatrixXd& A) {
     n_ = 0;
     dgetrf_(&n, &n, lu_.data(), &n, pivots_.data(), &info);
     if (info != 0) {
-        throw NumericalError(FailureKind::LinearSolveFailed,
-                             "panel influence matrix LU failed (dgetrf info = " +
-                                 std::to_string(info) +
-                                 "): the panel mesh is probably degenerate or not closed");
+        throw NumericalError(
+            FailureKind::LinearSolveFailed,
+            "panel influence matrix LU failed (dgetrf info = " + std::to_string(info) +
+                "): the panel mesh is probably degenerate or not closed");
     }
     n_ = n;
 }
@@ -40,8 +47,12 @@ void LuFactorization::solveInPlace(Eigen::VectorXd& b) const {
 }
 
 GmresReport gmres(const std::function<void(const Eigen::VectorXd&, Eigen::VectorXd&)>& applyA,
-                  const std::function<void(Eigen::VectorXd&)>& applyMinv, const Eigen::VectorXd& b,
-                  Eigen::VectorXd& x, Real tolerance, int maxIterations, int restart) {
+                  const std::function<void(Eigen::VectorXd&)>& applyMinv,
+                  const Eigen::VectorXd& b,
+                  Eigen::VectorXd& x,
+                  Real tolerance,
+                  int maxIterations,
+                  int restart) {
     // Saad & Schultz (1986) GMRES with modified Gram–Schmidt and Givens rotations, right
     // preconditioned so the monitored residual is the true residual of A x = b.
     GmresReport report;

@@ -14,7 +14,9 @@ namespace {
 
 using EdgeKey = std::pair<int, int>;
 
-EdgeKey makeKey(int a, int b) { return a < b ? EdgeKey{a, b} : EdgeKey{b, a}; }
+EdgeKey makeKey(int a, int b) {
+    return a < b ? EdgeKey{a, b} : EdgeKey{b, a};
+}
 
 // Merges nodes whose quantised coordinates coincide (cell = tolerance). Two nodes that straddle
 // a cell boundary are also merged by checking the neighbouring cells.
@@ -74,8 +76,8 @@ EdgeAdjacency buildEdgeAdjacency(const geometry::SurfaceMesh& mesh, Real mergeTo
     EdgeAdjacency adj;
     adj.mergedNode = mergeNodes(mesh.nodes, mergeTolerance);
     const int np = mesh.panelCount();
-    adj.neighbour.assign(static_cast<std::size_t>(np), {kNoNeighbour, kNoNeighbour, kNoNeighbour,
-                                                        kNoNeighbour});
+    adj.neighbour.assign(static_cast<std::size_t>(np),
+                         {kNoNeighbour, kNoNeighbour, kNoNeighbour, kNoNeighbour});
     std::map<EdgeKey, std::vector<std::pair<int, int>>> edges;
     for (int i = 0; i < np; ++i) {
         const auto& pn = mesh.panels[static_cast<std::size_t>(i)];
@@ -111,9 +113,9 @@ std::vector<geometry::TrailingEdgeSegment> detectTrailingEdge(const geometry::Su
     std::vector<Vec3> normals(static_cast<std::size_t>(np));
     for (int i = 0; i < np; ++i) {
         const auto& p = mesh.panels[static_cast<std::size_t>(i)];
-        normals[i] = makePanelShape(mesh.nodes[p[0]], mesh.nodes[p[1]], mesh.nodes[p[2]],
-                                    mesh.nodes[p[3]])
-                         .normal;
+        normals[i] =
+            makePanelShape(mesh.nodes[p[0]], mesh.nodes[p[1]], mesh.nodes[p[2]], mesh.nodes[p[3]])
+                .normal;
     }
     const Real cosAligned = std::cos(std::numbers::pi / 4.0);
     std::vector<geometry::TrailingEdgeSegment> out;

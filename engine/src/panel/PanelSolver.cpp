@@ -12,12 +12,20 @@
 namespace mantafsi::panel {
 namespace {
 
-Vec3 mirror(const Vec3& v) { return {v.x, -v.y, v.z}; }
+Vec3 mirror(const Vec3& v) {
+    return {v.x, -v.y, v.z};
+}
 
-Eigen::Vector3d toEigen(const Vec3& v) { return {v.x, v.y, v.z}; }
-Vec3 toVec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d toEigen(const Vec3& v) {
+    return {v.x, v.y, v.z};
+}
+Vec3 toVec(const Eigen::Vector3d& v) {
+    return {v.x(), v.y(), v.z()};
+}
 
-Vec3 spanAt(std::span<const Vec3> s, std::size_t i) { return s.empty() ? Vec3{} : s[i]; }
+Vec3 spanAt(std::span<const Vec3> s, std::size_t i) {
+    return s.empty() ? Vec3{} : s[i];
+}
 
 // Relative change of the Kutta row length that forces its influence to be recomputed.
 constexpr Real kKuttaLengthChange = 1e-12;
@@ -35,8 +43,8 @@ PanelSolver::PanelSolver(const geometry::SurfaceMesh& mesh, PanelOptions options
     }
     for (const auto& p : panels_) {
         for (int k : p) {
-            MANTAFSI_ASSERT(k >= 0 && k < nodeCount(), "panel node index " << k << " of "
-                                                                           << nodeCount());
+            MANTAFSI_ASSERT(k >= 0 && k < nodeCount(),
+                            "panel node index " << k << " of " << nodeCount());
         }
     }
     updateGeometry();
@@ -45,11 +53,14 @@ PanelSolver::PanelSolver(const geometry::SurfaceMesh& mesh, PanelOptions options
     adjacency_ = buildEdgeAdjacency(mesh, tol);
 
     switch (opt_.trailingEdge) {
-        case TrailingEdgeSource::FromMesh: te_ = mesh.trailingEdge; break;
+        case TrailingEdgeSource::FromMesh:
+            te_ = mesh.trailingEdge;
+            break;
         case TrailingEdgeSource::Detect:
             te_ = detectTrailingEdge(mesh, opt_.maxWedgeAngle, opt_.wakeDirection);
             break;
-        case TrailingEdgeSource::None: break;
+        case TrailingEdgeSource::None:
+            break;
     }
 
     // Wake stations: one per distinct (merged) trailing-edge node, so neighbouring wake panels
@@ -168,8 +179,8 @@ bool PanelSolver::movedRigidly(Eigen::Matrix3d& rotation) const {
     }
     // With a mirror image the motion must keep the plane y = 0 in place, or the image would
     // not move as the mirror of the body.
-    if (symmetric_ && (std::abs(rotation(1, 1) - 1.0) > opt_.rigidTolerance ||
-                       std::abs(t.y()) > tol)) {
+    if (symmetric_ &&
+        (std::abs(rotation(1, 1) - 1.0) > opt_.rigidTolerance || std::abs(t.y()) > tol)) {
         return false;
     }
     return true;
@@ -195,7 +206,8 @@ std::vector<Vec3> PanelSolver::kuttaEndLine(const Eigen::Matrix3d& rotation, Rea
     return line;
 }
 
-void PanelSolver::buildKuttaRow(const Eigen::Matrix3d& rotation, Real length,
+void PanelSolver::buildKuttaRow(const Eigen::Matrix3d& rotation,
+                                Real length,
                                 std::vector<PanelShape>& row) const {
     const std::vector<Vec3> end = kuttaEndLine(rotation, length);
     row.resize(te_.size());
@@ -250,12 +262,12 @@ void PanelSolver::assemble(const Eigen::Matrix3d& rotation) {
 StepResult PanelSolver::solve(const StepInput& input) {
     const int n = panelCount();
     const auto un = static_cast<std::size_t>(n);
-    MANTAFSI_ASSERT(input.panelVelocity.empty() || input.panelVelocity.size() == un,
-                    "panelVelocity has " << input.panelVelocity.size() << " entries, expected "
-                                         << n);
-    MANTAFSI_ASSERT(input.externalVelocity.empty() || input.externalVelocity.size() == un,
-                    "externalVelocity has " << input.externalVelocity.size()
-                                            << " entries, expected " << n);
+    MANTAFSI_ASSERT(
+        input.panelVelocity.empty() || input.panelVelocity.size() == un,
+        "panelVelocity has " << input.panelVelocity.size() << " entries, expected " << n);
+    MANTAFSI_ASSERT(
+        input.externalVelocity.empty() || input.externalVelocity.size() == un,
+        "externalVelocity has " << input.externalVelocity.size() << " entries, expected " << n);
     StepResult out;
     const auto tStart = std::chrono::steady_clock::now();
     const Real L = te_.empty() ? 0.0 : kuttaLength(input);
@@ -306,8 +318,8 @@ StepResult PanelSolver::solve(const StepInput& input) {
     // 2. Sources from the zero-normal-flow condition, σ = −(V∞ − V_body + V_ext)·n.
     out.sigma.resize(un);
     for (std::size_t i = 0; i < un; ++i) {
-        const Vec3 rel3 = input.freeStream - spanAt(input.panelVelocity, i) +
-                          spanAt(input.externalVelocity, i);
+        const Vec3 rel3 =
+            input.freeStream - spanAt(input.panelVelocity, i) + spanAt(input.externalVelocity, i);
         out.sigma[i] = -dot(rel3, shapes_[i].normal);
     }
     Eigen::Map<const Eigen::VectorXd> sigma(out.sigma.data(), n);
@@ -354,8 +366,8 @@ StepResult PanelSolver::solve(const StepInput& input) {
             }
             const GmresReport rep = gmres(
                 [this](const Eigen::VectorXd& v, Eigen::VectorXd& o) { o.noalias() = A_ * v; },
-                [this](Eigen::VectorXd& v) { lu_.solveInPlace(v); }, rhs, mu,
-                opt_.gmresTolerance, opt_.gmresMaxIterations, opt_.gmresRestart);
+                [this](Eigen::VectorXd& v) { lu_.solveInPlace(v); }, rhs, mu, opt_.gmresTolerance,
+                opt_.gmresMaxIterations, opt_.gmresRestart);
             out.gmresIterations = rep.iterations;
             done = rep.converged && rep.iterations <= opt_.refactorAfterIterations;
             if (!done && !rep.converged) {
@@ -401,9 +413,9 @@ StepResult PanelSolver::solve(const StepInput& input) {
         const bool bdf2 = opt_.timeDerivativeOrder >= 2 && muHistory_.size() >= 2 &&
                           std::abs(dtHistory_[0] - dt) <= 1e-12 * dt;
         for (std::size_t i = 0; i < un; ++i) {
-            out.dmudt[i] = bdf2 ? (3.0 * out.mu[i] - 4.0 * muHistory_[0][i] + muHistory_[1][i]) /
-                                      (2.0 * dt)
-                                : (out.mu[i] - muHistory_[0][i]) / dt;
+            out.dmudt[i] =
+                bdf2 ? (3.0 * out.mu[i] - 4.0 * muHistory_[0][i] + muHistory_[1][i]) / (2.0 * dt)
+                     : (out.mu[i] - muHistory_[0][i]) / dt;
         }
     }
 
@@ -420,8 +432,8 @@ StepResult PanelSolver::solve(const StepInput& input) {
     const Real qinf = 0.5 * rho * norm2(input.freeStream);
     for (std::size_t i = 0; i < un; ++i) {
         const Vec3& nrm = shapes_[i].normal;
-        const Vec3 vref = input.freeStream + spanAt(input.externalVelocity, i) -
-                          spanAt(input.panelVelocity, i);
+        const Vec3 vref =
+            input.freeStream + spanAt(input.externalVelocity, i) - spanAt(input.panelVelocity, i);
         const Vec3 qt = vref - nrm * dot(vref, nrm) + grad[i];
         out.surfaceVelocity[i] = qt;
         const Real dp = 0.5 * rho * (norm2(vref) - norm2(qt)) - rho * out.dmudt[i];
@@ -499,7 +511,8 @@ PanelShape PanelSolver::wakePanel(int row, int segment) const {
     return makePanelShape(up[a], down[a], down[b], up[b]);
 }
 
-void PanelSolver::acceptStep(const StepResult& result, Real dt,
+void PanelSolver::acceptStep(const StepResult& result,
+                             Real dt,
                              const WakeVelocityFunction& wakeVelocity) {
     MANTAFSI_ASSERT(static_cast<int>(result.mu.size()) == panelCount(),
                     "result has " << result.mu.size() << " panels");
@@ -532,8 +545,9 @@ void PanelSolver::acceptStep(const StepResult& result, Real dt,
         std::copy(pts.begin() + static_cast<std::ptrdiff_t>((r + 1) * nst),
                   pts.begin() + static_cast<std::ptrdiff_t>((r + 2) * nst), freeLines_[r].begin());
     }
-    freeLines_.insert(freeLines_.begin(),
-                      std::vector<Vec3>(pts.begin(), pts.begin() + static_cast<std::ptrdiff_t>(nst)));
+    freeLines_.insert(
+        freeLines_.begin(),
+        std::vector<Vec3>(pts.begin(), pts.begin() + static_cast<std::ptrdiff_t>(nst)));
     rowMu_.insert(rowMu_.begin(), result.kuttaMu);
 }
 
@@ -567,10 +581,18 @@ WakeParticles PanelSolver::convertOldestWakeRows(int rowsToKeep, Real coreSize, 
                 const Vec3 B = p.node[from[e].second];
                 Acc* acc = nullptr;
                 switch (e) {
-                    case 0: acc = &side[{r, a}]; break;
-                    case 1: acc = &spanwise[{r + 1, s}]; break;
-                    case 2: acc = &side[{r, b}]; break;
-                    default: acc = &spanwise[{r, s}]; break;
+                    case 0:
+                        acc = &side[{r, a}];
+                        break;
+                    case 1:
+                        acc = &spanwise[{r + 1, s}];
+                        break;
+                    case 2:
+                        acc = &side[{r, b}];
+                        break;
+                    default:
+                        acc = &spanwise[{r, s}];
+                        break;
                 }
                 acc->mid = (A + B) * 0.5;
                 acc->length = norm(B - A);

@@ -1,11 +1,11 @@
 // The panel solver on the product's geometry generator meshes (geometry::buildLiftingSurface).
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
-
-#include <gtest/gtest.h>
 
 #include "mantafsi/geometry/LiftingSurface.hpp"
 #include "mantafsi/panel/PanelSolver.hpp"
@@ -25,9 +25,12 @@ TEST(PanelSolver, DetectedTrailingEdgeOfTheMantaMeshMatchesTheGenerator) {
     const auto found = detectTrailingEdge(surf.mesh, 60.0 * std::numbers::pi / 180.0, {1, 0, 0});
     ASSERT_EQ(found.size(), surf.mesh.trailingEdge.size());
     for (const auto& ref : surf.mesh.trailingEdge) {
-        EXPECT_TRUE(std::any_of(found.begin(), found.end(), [&](const auto& s) {
-            return s.upperPanel == ref.upperPanel && s.lowerPanel == ref.lowerPanel;
-        })) << "upper panel " << ref.upperPanel;
+        EXPECT_TRUE(std::any_of(found.begin(), found.end(),
+                                [&](const auto& s) {
+                                    return s.upperPanel == ref.upperPanel &&
+                                           s.lowerPanel == ref.lowerPanel;
+                                }))
+            << "upper panel " << ref.upperPanel;
     }
 }
 
@@ -48,7 +51,8 @@ TEST(PanelSolver, StaticMantaAtIncidenceGivesLiftAndConsistentCirculation) {
         circulation +=
             r.kuttaMu[s] * std::abs(surf.mesh.nodes[seg.nodeB].y - surf.mesh.nodes[seg.nodeA].y);
     }
-    const double clKj = 2.0 * opt.density * norm(in.freeStream) * circulation / (q * surf.planformArea);
+    const double clKj =
+        2.0 * opt.density * norm(in.freeStream) * circulation / (q * surf.planformArea);
     std::printf("manta baseline, %d panels (half): CL = %.4f (pressure), %.4f (Kutta-Joukowski)\n",
                 solver.panelCount(), cl, clKj);
     EXPECT_GT(cl, 0.0);

@@ -1,12 +1,11 @@
-#include "mantafsi/panel/Influence.hpp"
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include <gtest/gtest.h>
-
-#include "mantafsi/panel/PanelSolver.hpp"
 #include "PanelTestMeshes.hpp"
+#include "mantafsi/panel/Influence.hpp"
+#include "mantafsi/panel/PanelSolver.hpp"
 
 namespace mantafsi::panel {
 namespace {
@@ -73,8 +72,9 @@ TEST(PanelInfluence, VelocitiesAreGradientsOfThePotentials) {
     const double h = 1e-5;
     // Central differences with h = 1e-5 have truncation ~h² ≈ 1e-10 and round-off ~1e-16/h.
     constexpr double kFiniteDifferenceTolerance = 1e-8;
-    for (const Vec3 P : {p.centroid + p.normal * 0.3, p.centroid - p.normal * 0.05 + Vec3{0.3, 0, 0},
-                         p.centroid + Vec3{1.5, 0.4, -0.3}}) {
+    for (const Vec3 P :
+         {p.centroid + p.normal * 0.3, p.centroid - p.normal * 0.05 + Vec3{0.3, 0, 0},
+          p.centroid + Vec3{1.5, 0.4, -0.3}}) {
         const Vec3 us = sourceVelocity(p, P, kExactOnly);
         const Vec3 ud = doubletVelocity(p, P, kExactOnly, 0.0);
         for (int c = 0; c < 3; ++c) {
@@ -83,8 +83,10 @@ TEST(PanelInfluence, VelocitiesAreGradientsOfThePotentials) {
             double sp, dp, sm, dm;
             panelPotentials(p, P + dP, kExactOnly, sp, dp);
             panelPotentials(p, P - dP, kExactOnly, sm, dm);
-            EXPECT_NEAR(us[c], (sp - sm) / (2 * h), kFiniteDifferenceTolerance) << "component " << c;
-            EXPECT_NEAR(ud[c], (dp - dm) / (2 * h), kFiniteDifferenceTolerance) << "component " << c;
+            EXPECT_NEAR(us[c], (sp - sm) / (2 * h), kFiniteDifferenceTolerance)
+                << "component " << c;
+            EXPECT_NEAR(ud[c], (dp - dm) / (2 * h), kFiniteDifferenceTolerance)
+                << "component " << c;
         }
     }
 }
@@ -124,8 +126,8 @@ TEST(PanelInfluence, ClosedBodyDoubletsSumToMinusOneInsideAndZeroOutside) {
     const auto mesh = testing::ellipsoid(1.0, 0.8, 0.6, 12, 16);
     std::vector<PanelShape> shapes;
     for (const auto& p : mesh.panels) {
-        shapes.push_back(makePanelShape(mesh.nodes[p[0]], mesh.nodes[p[1]], mesh.nodes[p[2]],
-                                        mesh.nodes[p[3]]));
+        shapes.push_back(
+            makePanelShape(mesh.nodes[p[0]], mesh.nodes[p[1]], mesh.nodes[p[2]], mesh.nodes[p[3]]));
     }
     // Watertight triangles: the solid angles close to round-off.
     constexpr double kClosureTolerance = 1e-10;

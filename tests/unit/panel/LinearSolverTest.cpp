@@ -1,8 +1,7 @@
-#include "mantafsi/panel/LinearSolver.hpp"
-
 #include <gtest/gtest.h>
 
 #include "mantafsi/core/Error.hpp"
+#include "mantafsi/panel/LinearSolver.hpp"
 
 namespace mantafsi::panel {
 namespace {
@@ -47,9 +46,9 @@ TEST(LinearSolver, GmresWithOldLuPreconditionerMatchesDirectSolve) {
     old.factor(A0);
     const Eigen::VectorXd b = Eigen::VectorXd::Random(n);
     Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
-    const GmresReport rep = gmres([&](const Eigen::VectorXd& v, Eigen::VectorXd& o) { o = A1 * v; },
-                                  [&](Eigen::VectorXd& v) { old.solveInPlace(v); }, b, x, 1e-12,
-                                  100, 30);
+    const GmresReport rep =
+        gmres([&](const Eigen::VectorXd& v, Eigen::VectorXd& o) { o = A1 * v; },
+              [&](Eigen::VectorXd& v) { old.solveInPlace(v); }, b, x, 1e-12, 100, 30);
     LuFactorization fresh;
     fresh.factor(A1);
     Eigen::VectorXd xd = b;

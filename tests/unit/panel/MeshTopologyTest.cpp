@@ -1,11 +1,10 @@
-#include "mantafsi/panel/MeshTopology.hpp"
+#include <gtest/gtest.h>
 
 #include <algorithm>
 #include <numbers>
 
-#include <gtest/gtest.h>
-
 #include "PanelTestMeshes.hpp"
+#include "mantafsi/panel/MeshTopology.hpp"
 
 namespace mantafsi::panel {
 namespace {

@@ -1,12 +1,11 @@
-#include "mantafsi/panel/PanelSolver.hpp"
+#include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 
-#include <gtest/gtest.h>
-
 #include "PanelTestMeshes.hpp"
+#include "mantafsi/panel/PanelSolver.hpp"
 
 namespace mantafsi::panel {
 namespace {
@@ -175,13 +174,15 @@ TEST(PanelSolver, InducedVelocityAroundASphereMatchesTheDipoleFlow) {
         return (Vec3{1.0, 0.0, 0.0} * (1.0 / std::pow(r, 3)) - x * (3.0 * x.x / std::pow(r, 5))) *
                0.5;
     };
-    const std::vector<Vec3> pts{{1.5, 0.2, 0.3}, {0.1, -1.4, 0.6}, {-0.8, 0.9, -1.7}, {3.0, 1.0, 0.5}};
+    const std::vector<Vec3> pts{
+        {1.5, 0.2, 0.3}, {0.1, -1.4, 0.6}, {-0.8, 0.9, -1.7}, {3.0, 1.0, 0.5}};
     std::vector<Vec3> u(pts.size());
     s.inducedVelocity(pts, u);
     // 24 × 48 panels: the dipole strength is resolved to a fraction of a per cent.
     constexpr double kFieldTolerance = 0.01;
     for (std::size_t k = 0; k < pts.size(); ++k) {
-        EXPECT_LT(norm(u[k] - exact(pts[k])), kFieldTolerance * norm(exact(pts[k]))) << "point " << k;
+        EXPECT_LT(norm(u[k] - exact(pts[k])), kFieldTolerance * norm(exact(pts[k])))
+            << "point " << k;
     }
     // Velocity gradient of the dipole flow: ∂u_a/∂x_b, checked by its symmetry and trace (the
     // perturbation is irrotational and solenoidal) and against the exact derivative.

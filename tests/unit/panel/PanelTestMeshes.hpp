@@ -15,7 +15,11 @@ namespace mantafsi::panel::testing {
 /// Ellipsoid with semi-axes (a, b, c) along (x, y, z), lat-long mesh about the x axis:
 /// nTheta panel rows from x = +a to x = −a (triangles at the poles), nPhi panels around.
 /// With `half` only y ≥ 0 is meshed (nPhi / 2 panels around) and the mesh is marked symmetric.
-inline geometry::SurfaceMesh ellipsoid(double a, double b, double c, int nTheta, int nPhi,
+inline geometry::SurfaceMesh ellipsoid(double a,
+                                       double b,
+                                       double c,
+                                       int nTheta,
+                                       int nPhi,
                                        bool half = false) {
     geometry::SurfaceMesh m;
     const int around = half ? nPhi / 2 : nPhi;
@@ -62,7 +66,11 @@ inline double nacaHalfThickness(double x, double t) {
 /// surface (cosine spacing), `ns` spanwise panels per semi-span (clustered at the tip), at zero
 /// incidence. `half`: y ∈ [0, semiSpan], open at y = 0, symmetric mesh; otherwise y ∈ [−s, s]
 /// with both tips closed. Trailing-edge segments are filled in (upper = +z side).
-inline geometry::SurfaceMesh rectangularWing(double c, double semiSpan, double t, int nc, int ns,
+inline geometry::SurfaceMesh rectangularWing(double c,
+                                             double semiSpan,
+                                             double t,
+                                             int nc,
+                                             int ns,
                                              bool half) {
     geometry::SurfaceMesh m;
     const int loop = 2 * nc;

@@ -1,11 +1,11 @@
 // Triaxial 3:2:1 ellipsoid, flow along the long axis: Cp_min = 1 − (2 / (2 − α₀))² = −0.4048,
 // α₀ = abc ∫₀^∞ dλ / ((a² + λ)^{3/2} (b² + λ)^{1/2} (c² + λ)^{1/2}) (Lamb, Hydrodynamics §114).
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-
-#include <gtest/gtest.h>
 
 #include "PanelTestMeshes.hpp"
 #include "mantafsi/panel/PanelSolver.hpp"
@@ -24,8 +24,9 @@ TEST(PanelSolver, TriaxialEllipsoidMinimumPressureMatchesTheAnalyticValue) {
     const StepResult r = solver.solve(in);
     const double cpMin = *std::min_element(r.cp.begin(), r.cp.end());
     constexpr double kCpMinExact = -0.4048;
-    std::printf("3:2:1 ellipsoid, %d panels on the half: Cp_min = %.5f (exact %.4f), error %.2f %%\n",
-                solver.panelCount(), cpMin, kCpMinExact, 100.0 * (cpMin / kCpMinExact - 1.0));
+    std::printf(
+        "3:2:1 ellipsoid, %d panels on the half: Cp_min = %.5f (exact %.4f), error %.2f %%\n",
+        solver.panelCount(), cpMin, kCpMinExact, 100.0 * (cpMin / kCpMinExact - 1.0));
     // Issue 3, test 2: within 3 %.
     constexpr double kRelativeTolerance = 0.03;
     EXPECT_NEAR(cpMin / kCpMinExact, 1.0, kRelativeTolerance);

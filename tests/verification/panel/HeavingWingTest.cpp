@@ -20,13 +20,13 @@
 // - the wake geometry and time discretisation: the first wake row is 0.3 U Δt long and the
 //   shed vorticity lags by about half a step (≈ 4.5° at 40 steps per period).
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <complex>
 #include <cstdio>
 #include <numbers>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "PanelTestMeshes.hpp"
 #include "mantafsi/panel/PanelSolver.hpp"
@@ -107,17 +107,18 @@ void checkAgainstTheory(double k) {
     const Complex C = theodorsen(k);
     const Complex i(0.0, 1.0);
     // Theodorsen for h = h₀ e^{iωt} (up): C_l = π k² h₀/b − 2π i k C(k) h₀/b.
-    const Complex clTheory = std::numbers::pi * k * k * kH0OverB -
-                             2.0 * std::numbers::pi * i * k * C * kH0OverB;
+    const Complex clTheory =
+        std::numbers::pi * k * k * kH0OverB - 2.0 * std::numbers::pi * i * k * C * kH0OverB;
     // Garrick: C_t = π k² (h₀/b)² (F² + G²).
     const double ctTheory = std::numbers::pi * k * k * kH0OverB * kH0OverB * std::norm(C);
     const HeaveLoads sim = simulateHeave(k);
     const double ampRatio = std::abs(sim.lift) / std::abs(clTheory);
     const double phaseDeg = std::arg(sim.lift / clTheory) * 180.0 / std::numbers::pi;
-    std::printf("heave k = %.2f: C(k) = %.4f %+.4fi; |C_l| = %.5f (Theodorsen %.5f, ratio %.3f), "
-                "phase error %.2f deg; mean C_t = %.6f (Garrick %.6f, ratio %.3f)\n",
-                k, C.real(), C.imag(), std::abs(sim.lift), std::abs(clTheory), ampRatio, phaseDeg,
-                sim.thrust, ctTheory, sim.thrust / ctTheory);
+    std::printf(
+        "heave k = %.2f: C(k) = %.4f %+.4fi; |C_l| = %.5f (Theodorsen %.5f, ratio %.3f), "
+        "phase error %.2f deg; mean C_t = %.6f (Garrick %.6f, ratio %.3f)\n",
+        k, C.real(), C.imag(), std::abs(sim.lift), std::abs(clTheory), ampRatio, phaseDeg,
+        sim.thrust, ctTheory, sim.thrust / ctTheory);
     // Issue 3, test 4 tolerances.
     constexpr double kLiftAmplitudeTolerance = 0.10;
     constexpr double kLiftPhaseToleranceDeg = 10.0;

@@ -1,11 +1,11 @@
 // Potential flow past a sphere (SPEC §10): surface Cp = 1 − (9/4) sin²θ.
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "PanelTestMeshes.hpp"
 #include "mantafsi/panel/PanelSolver.hpp"
@@ -38,8 +38,8 @@ TEST(PanelSolver, SphereSurfacePressureConvergesToTheAnalyticSolution) {
     std::vector<double> err;
     for (int n : rows) {
         err.push_back(sphereMaxCpError(n));
-        std::printf("sphere nTheta = %d (%d panels on the half): max |Cp error| = %.5f\n", n,
-                    n * n, err.back());
+        std::printf("sphere nTheta = %d (%d panels on the half): max |Cp error| = %.5f\n", n, n * n,
+                    err.back());
     }
     for (std::size_t k = 1; k < err.size(); ++k) {
         const double order = std::log(err[k - 1] / err[k]) / std::log(2.0);

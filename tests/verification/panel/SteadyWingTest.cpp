@@ -7,12 +7,12 @@
 // 0.97 and 0.99 for 12, 24 and 48 panels per surface, while the circulation lift slope is
 // already within 0.3 % of its limit (≈ 4.31 /rad, +2.4 % over the flat plate: thickness).
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "PanelTestMeshes.hpp"
 #include "mantafsi/panel/PanelSolver.hpp"
@@ -21,8 +21,8 @@ namespace mantafsi::panel {
 namespace {
 
 constexpr double kChord = 1.0;
-constexpr double kSemiSpan = 3.0;     // AR = 2 s / c = 6
-constexpr double kThickness = 0.04;   // NACA 0004
+constexpr double kSemiSpan = 3.0;    // AR = 2 s / c = 6
+constexpr double kThickness = 0.04;  // NACA 0004
 constexpr double kAlphaDeg = 2.0;
 
 // Lift slope (per rad) from the pressure-integrated lift at ±α on a half wing with the
@@ -63,9 +63,10 @@ TEST(PanelSolver, RectangularWingLiftSlopeConvergesMonotonicallyToTheLatticeValu
     for (const auto& [nc, ns] : meshes) {
         double kj = 0.0;
         slope.push_back(liftSlope(nc, ns, kj));
-        std::printf("AR 6 wing, %d x %d panels per surface (half): CL_alpha = %.4f /rad "
-                    "(pressure), %.4f /rad (Kutta-Joukowski)\n",
-                    nc, ns, slope.back(), kj);
+        std::printf(
+            "AR 6 wing, %d x %d panels per surface (half): CL_alpha = %.4f /rad "
+            "(pressure), %.4f /rad (Kutta-Joukowski)\n",
+            nc, ns, slope.back(), kj);
     }
     // Monotone convergence: successive changes keep their sign and shrink.
     for (std::size_t k = 2; k < slope.size(); ++k) {

@@ -49,7 +49,10 @@ PanelShape makePanelShape(const Vec3& p0, const Vec3& p1, const Vec3& p2, const 
 /// m/s) and doublet coefficient (dimensionless per unit μ). Exact inside `farFieldRatio`
 /// diameters, point singularities beyond. At a panel's own centroid the doublet value is
 /// ambiguous (±1/2); the solver uses kDoubletSelfInfluence there instead.
-void panelPotentials(const PanelShape& panel, const Vec3& P, Real farFieldRatio, Real& sourcePhi,
+void panelPotentials(const PanelShape& panel,
+                     const Vec3& P,
+                     Real farFieldRatio,
+                     Real& sourcePhi,
                      Real& doubletPhi);
 
 /// Doublet potential per unit μ at P (dimensionless); see panelPotentials().

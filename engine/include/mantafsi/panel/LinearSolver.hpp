@@ -1,9 +1,8 @@
 #pragma once
 
+#include <Eigen/Dense>
 #include <functional>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "mantafsi/core/Real.hpp"
 
@@ -14,7 +13,7 @@ namespace mantafsi::panel {
 /// LU factorisation P A = L U of a square dense matrix through LAPACK dgetrf/dgetrs.
 /// Owns a copy of the factors; independent of the matrix it was built from.
 class LuFactorization {
-public:
+  public:
     /// Factors `A` (copied). Throws NumericalError(LinearSolveFailed) when A is singular.
     void factor(const Eigen::MatrixXd& A);
     /// True once factor() succeeded.
@@ -24,7 +23,7 @@ public:
     /// Overwrites `b` with A⁻¹ b.
     void solveInPlace(Eigen::VectorXd& b) const;
 
-private:
+  private:
     Eigen::MatrixXd lu_;
     std::vector<int> pivots_;
     int n_ = 0;
@@ -40,7 +39,11 @@ struct GmresReport {
 /// Restarted GMRES(restart) on A x = b with right preconditioner M⁻¹ (x = M⁻¹ y), starting
 /// from the given x. `applyA(v, out)` computes out = A v; `applyMinv(v)` overwrites v with M⁻¹ v.
 GmresReport gmres(const std::function<void(const Eigen::VectorXd&, Eigen::VectorXd&)>& applyA,
-                  const std::function<void(Eigen::VectorXd&)>& applyMinv, const Eigen::VectorXd& b,
-                  Eigen::VectorXd& x, Real tolerance, int maxIterations, int restart);
+                  const std::function<void(Eigen::VectorXd&)>& applyMinv,
+                  const Eigen::VectorXd& b,
+                  Eigen::VectorXd& x,
+                  Real tolerance,
+                  int maxIterations,
+                  int restart);
 
 }  // namespace mantafsi::panel

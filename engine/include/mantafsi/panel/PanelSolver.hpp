@@ -1,11 +1,10 @@
 #pragma once
 
+#include <Eigen/Dense>
 #include <array>
 #include <functional>
 #include <span>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "mantafsi/core/Real.hpp"
 #include "mantafsi/geometry/SurfaceMesh.hpp"
@@ -26,21 +25,21 @@ enum class TrailingEdgeSource {
 
 /// Numerical settings of the panel method. Defaults suit the SPEC's cases.
 struct PanelOptions {
-    Real farFieldRatio = 5.0;  ///< Point source/doublet beyond this many panel diameters (–).
-    Real density = 1000.0;     ///< Fluid density ρ, kg/m³.
-    bool steady = false;       ///< Steady: one long flat Kutta row, ∂μ/∂t = 0, no shedding.
+    Real farFieldRatio = 5.0;     ///< Point source/doublet beyond this many panel diameters (–).
+    Real density = 1000.0;        ///< Fluid density ρ, kg/m³.
+    bool steady = false;          ///< Steady: one long flat Kutta row, ∂μ/∂t = 0, no shedding.
     Real steadyWakeLength = 0.0;  ///< Steady wake length, m; ≤ 0 means 50 × the body's size.
     /// Direction of the Kutta wake row in the reference configuration (body frame, unit).
     Vec3 wakeDirection{1.0, 0.0, 0.0};
     /// Unsteady Kutta row length as a fraction of |V∞| Δt (Katz & Plotkin §13.8: 0.2–0.3).
     Real kuttaRowFactor = 0.3;
-    int timeDerivativeOrder = 2;  ///< Backward difference of μ: 1 or 2 (BDF2 at constant Δt).
-    Real edgeCoreRadius = 1e-4;   ///< Vortex-ring edge core for velocities off the body, m.
-    Real gmresTolerance = 1e-10;  ///< Relative residual of the deforming-body GMRES solve.
-    int gmresMaxIterations = 200;      ///< GMRES iteration cap per solve.
-    int gmresRestart = 40;             ///< GMRES restart length.
+    int timeDerivativeOrder = 2;   ///< Backward difference of μ: 1 or 2 (BDF2 at constant Δt).
+    Real edgeCoreRadius = 1e-4;    ///< Vortex-ring edge core for velocities off the body, m.
+    Real gmresTolerance = 1e-10;   ///< Relative residual of the deforming-body GMRES solve.
+    int gmresMaxIterations = 200;  ///< GMRES iteration cap per solve.
+    int gmresRestart = 40;         ///< GMRES restart length.
     int refactorAfterIterations = 12;  ///< Refactor the LU when a GMRES solve needed more.
-    Real rigidTolerance = 1e-9;  ///< Rigid-motion test: max fit residual / body size (–).
+    Real rigidTolerance = 1e-9;        ///< Rigid-motion test: max fit residual / body size (–).
     TrailingEdgeSource trailingEdge = TrailingEdgeSource::FromMesh;  ///< Kutta edge source.
     Real maxWedgeAngle = 1.0471975511965976;  ///< Detect mode: sharp if wedge < this, rad (60°).
 };
@@ -60,20 +59,20 @@ struct StepInput {
 /// Result of one panel solve; per-panel arrays are indexed like the mesh's panels (the modelled
 /// half when the mesh is symmetric).
 struct StepResult {
-    std::vector<Real> mu;     ///< Doublet strength μ = perturbation potential, m²/s.
-    std::vector<Real> sigma;  ///< Source strength σ = −(V∞ − V_body + V_ext)·n, m/s.
-    std::vector<Real> dmudt;  ///< ∂μ/∂t following the panel (backward difference), m²/s².
+    std::vector<Real> mu;        ///< Doublet strength μ = perturbation potential, m²/s.
+    std::vector<Real> sigma;     ///< Source strength σ = −(V∞ − V_body + V_ext)·n, m/s.
+    std::vector<Real> dmudt;     ///< ∂μ/∂t following the panel (backward difference), m²/s².
     std::vector<Real> pressure;  ///< Gauge pressure p − p∞, Pa.
     std::vector<Real> cp;        ///< (p − p∞) / (½ ρ |V∞|²) (zero when V∞ = 0), –.
     /// Fluid velocity relative to the panel, tangential, at the collocation point, m/s, inertial.
     std::vector<Vec3> surfaceVelocity;
     std::vector<Vec3> panelForce;  ///< Fluid force on each panel −(p − p∞) A n, N, inertial.
-    std::vector<Real> kuttaMu;     ///< Kutta row strength μ_upper − μ_lower per TE segment, m²/s.
-    Vec3 force{};           ///< Σ panelForce over the modelled panels, N, inertial.
-    Vec3 forceWithImage{};  ///< Force on the whole symmetric body (= force if not symmetric), N.
-    bool reassembled = false;   ///< The influence matrices were rebuilt (body deformed).
-    bool refactored = false;    ///< A new LU factorisation was computed in this solve.
-    int gmresIterations = 0;    ///< GMRES iterations (0 for a direct LU solve).
+    std::vector<Real> kuttaMu;  ///< Kutta row strength μ_upper − μ_lower per TE segment, m²/s.
+    Vec3 force{};               ///< Σ panelForce over the modelled panels, N, inertial.
+    Vec3 forceWithImage{};     ///< Force on the whole symmetric body (= force if not symmetric), N.
+    bool reassembled = false;  ///< The influence matrices were rebuilt (body deformed).
+    bool refactored = false;   ///< A new LU factorisation was computed in this solve.
+    int gmresIterations = 0;   ///< GMRES iterations (0 for a direct LU solve).
     Real assemblySeconds = 0.0;  ///< Wall time of influence-matrix assembly in this solve, s.
     Real factorSeconds = 0.0;    ///< Wall time of LU factorisation in this solve, s.
     Real totalSeconds = 0.0;     ///< Wall time of the whole solve, s.
@@ -110,7 +109,7 @@ using WakeVelocityFunction =
 /// convects the free wake and sheds the Kutta row of this step as the newest free row.
 /// Not thread-safe; one solver per body. Internally parallel with OpenMP.
 class PanelSolver {
-public:
+  public:
     /// Takes the mesh's topology and its node positions as the reference configuration.
     explicit PanelSolver(const geometry::SurfaceMesh& mesh, PanelOptions options = {});
 
@@ -193,7 +192,8 @@ public:
     /// 1/s, by central differences with step `step` (m; ≤ 0 means 1e-4 × the body size), so
     /// the error is O(step²) for points farther than a few steps from every panel and wake
     /// edge; closer points mix both sides of a sheet and should not be used.
-    void inducedVelocityGradient(std::span<const Vec3> points, std::span<std::array<Real, 9>> gradient,
+    void inducedVelocityGradient(std::span<const Vec3> points,
+                                 std::span<std::array<Real, 9>> gradient,
                                  Real step) const;
 
     /// Moment (N·m, inertial) about `point` (m) of the panel forces of `result`; with
@@ -205,11 +205,12 @@ public:
     /// Influence-matrix assemblies computed so far.
     int assemblyCount() const { return assemblies_; }
 
-private:
+  private:
     void updateGeometry();
     bool movedRigidly(Eigen::Matrix3d& rotation) const;
     void assemble(const Eigen::Matrix3d& rotation);
-    void buildKuttaRow(const Eigen::Matrix3d& rotation, Real length,
+    void buildKuttaRow(const Eigen::Matrix3d& rotation,
+                       Real length,
                        std::vector<PanelShape>& row) const;
     Real kuttaLength(const StepInput& input) const;
     std::vector<Vec3> kuttaEndLine(const Eigen::Matrix3d& rotation, Real length) const;
@@ -228,7 +229,7 @@ private:
     std::vector<geometry::TrailingEdgeSegment> te_;
     std::vector<std::array<int, 2>> teStation_;  // per segment: wake stations (a, b)
     std::vector<int> stationNode_;               // per wake station: mesh node
-    std::vector<char> teNeighbour_;  // per (panel, edge): 1 if the edge is a Kutta edge
+    std::vector<char> teNeighbour_;              // per (panel, edge): 1 if the edge is a Kutta edge
 
     Eigen::MatrixXd Abody_;  // doublet influence of the body panels
     Eigen::MatrixXd B_;      // source influence

@@ -539,9 +539,9 @@ void drawQ(const Scene& sc, const ColourScale* scale, const Vec3& centre) {
 void drawSlice(const Scene& sc, const ColourScale& scale, const Vec3& centre) {
     // The colour map as a 256-texel 1D texture: texture coordinates interpolate the value
     // linearly across a cell and the lookup applies the map per pixel.
-    constexpr int kTexels = 256;
+    constexpr std::size_t kTexels = 256;
     std::array<std::uint8_t, kTexels * 4> tex{};
-    for (int i = 0; i < kTexels; ++i) {
+    for (std::size_t i = 0; i < kTexels; ++i) {
         const Rgb c = colourAt(scale.map, static_cast<double>(i) / (kTexels - 1));
         tex[4 * i] = c.r;
         tex[4 * i + 1] = c.g;
@@ -554,7 +554,8 @@ void drawSlice(const Scene& sc, const ColourScale& scale, const Vec3& centre) {
     glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA, kTexels, 0, GL_RGBA, GL_UNSIGNED_BYTE, tex.data());
+    glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA, static_cast<GLsizei>(kTexels), 0, GL_RGBA,
+                 GL_UNSIGNED_BYTE, tex.data());
     glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_REPLACE);
     glEnable(GL_TEXTURE_1D);
     glDisable(GL_LIGHTING);
@@ -573,7 +574,8 @@ void drawSlice(const Scene& sc, const ColourScale& scale, const Vec3& centre) {
                        {static_cast<float>(r.x), static_cast<float>(r.y), static_cast<float>(r.z)});
             const double s =
                 scale.normalised(sc.sliceValue[static_cast<std::size_t>(jv) * (nu + 1) + iu]);
-            tc.push_back(static_cast<float>((0.5 + s * (kTexels - 1)) / kTexels));
+            tc.push_back(static_cast<float>((0.5 + s * static_cast<double>(kTexels - 1)) /
+                                            static_cast<double>(kTexels)));
         }
     }
     for (int jv = 0; jv < nv; ++jv) {
@@ -779,7 +781,9 @@ Image renderSnapshot(const Snapshot& snap, const RenderOptions& o, FrameInfo* in
     glEnable(GL_NORMALIZE);
     glShadeModel(GL_SMOOTH);
     glViewport(0, 0, o.width * ss, o.height * ss);
-    glClearColor(o.background.r / 255.0f, o.background.g / 255.0f, o.background.b / 255.0f, 1.0f);
+    glClearColor(static_cast<float>(o.background.r) / 255.0f,
+                 static_cast<float>(o.background.g) / 255.0f,
+                 static_cast<float>(o.background.b) / 255.0f, 1.0f);
     glClearDepth(1.0);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glViewport(0, bottom * ss, vpW * ss, vpH * ss);

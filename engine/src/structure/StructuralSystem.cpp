@@ -16,6 +16,7 @@
 #include <Eigen/Sparse>
 #include <Eigen/SparseLU>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -79,6 +80,13 @@ void perpendiculars(const Vector3d& a, Vector3d& u, Vector3d& w) {
     const Vector3d t = std::abs(a.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
     u = a.cross(t).normalized();
     w = a.cross(u);
+}
+
+/// Largest rotation (rad) one Newton iteration may apply to a frame node.
+constexpr double kMaxRotationIncrement = 0.5;
+
+double seconds(std::chrono::steady_clock::time_point since) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
 double infNorm(const VectorXd& v) { return v.size() ? v.lpNorm<Eigen::Infinity>() : 0.0; }
@@ -481,7 +489,9 @@ struct StructuralSystem::Impl {
             if (base) umax = kinematics(s, *base, h, beta, gamma);
             else umax = infNorm(s.X - X0);
             Scales sc;
+            auto tic = std::chrono::steady_clock::now();
             assemble(s, mode, lamScale, F, I, g, &trip, sc);
+            rep.assemblySeconds += seconds(tic);
             VectorXd res = base ? VectorXd(I + mode.w * F - alpha * base->F) : F;
             if (base) sc.force = std::max(sc.force, infNorm(base->F));
             // Round-off floor: coordinates are known to eps * size, so a residual below
@@ -519,7 +529,16 @@ struct StructuralSystem::Impl {
             }
             rhs.head(n()) = -res;
             if (m) rhs.tail(m) = -lamScale * g;
+            tic = std::chrono::steady_clock::now();
             factorAndSolve(trip, base ? 1 : 0, rhs, dx, step, it);
+            rep.factorSeconds += seconds(tic);
+            // Trust region on rotations: the exponential map is only a good chart for increments
+            // well below pi, so a larger Newton rotation increment is scaled down (with the whole
+            // increment, keeping its direction) to kMaxRotationIncrement.
+            double rotMax = 0.0;
+            for (int i = 0; i < static_cast<int>(nodes.size()); ++i)
+                if (nodes[i].frame) rotMax = std::max(rotMax, dx.segment<3>(6 * i + 3).norm());
+            if (rotMax > kMaxRotationIncrement) dx *= kMaxRotationIncrement / rotMax;
             // dx tail holds the change of lambda / lamScale.
             applyIncrement(s, dx, lamScale);
             const double scale = tol.iAbs + tol.iRel * std::max(umax, 1e-3 * modelSize);
@@ -931,6 +950,8 @@ SolveReport StructuralSystem::solveStatic(const StaticSettings& st) {
         total.residualNorm = r.residualNorm;
         total.incrementNorm = r.incrementNorm;
         total.constraintViolation = r.constraintViolation;
+        total.assemblySeconds += r.assemblySeconds;
+        total.factorSeconds += r.factorSeconds;
         if (!r.converged)
             throw NumericalError(FailureKind::NewtonNotConverged,
                                  "structure: static Newton did not converge in load step " + std::to_string(k) +
@@ -1050,6 +1071,30 @@ NodeMotion StructuralSystem::motion(NodeId node) const {
         mo.slope = fromE(s.X.segment<3>(6 * i + 3));
     }
     return mo;
+}
+
+std::vector<NodeMotion> StructuralSystem::interfaceMotion() const {
+    std::vector<NodeMotion> out;
+    out.reserve(impl_->iface.size());
+    for (NodeId id : impl_->iface) out.push_back(motion(id));
+    return out;
+}
+
+void StructuralSystem::setInterfaceLoads(const std::vector<Vec3>& forces, const std::vector<Vec3>& moments) {
+    const auto& ids = impl_->iface;
+    if (forces.size() != ids.size() || (!moments.empty() && moments.size() != ids.size()))
+        throw std::invalid_argument("setInterfaceLoads: expected " + std::to_string(ids.size()) +
+                                    " forces (and moments or none), got " + std::to_string(forces.size()) + " and " +
+                                    std::to_string(moments.size()));
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+        setNodalForce(ids[k], forces[k]);
+        if (moments.empty()) continue;
+        if (impl_->nodes[ids[k].index].frame)
+            setNodalMoment(ids[k], moments[k]);
+        else if (norm2(moments[k]) != 0.0)
+            throw std::invalid_argument("setInterfaceLoads: moment on ANCF interface node " + std::to_string(k) +
+                                        " (only frame nodes take moments)");
+    }
 }
 
 std::vector<NodeId>& StructuralSystem::interfaceNodes() { return impl_->iface; }

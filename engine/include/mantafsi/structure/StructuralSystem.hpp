@@ -115,6 +115,8 @@ struct SolveReport {
     double incrementNorm = 0.0;   ///< Final weighted increment (<= 1 means converged).
     double constraintViolation = 0.0; ///< Final max |g|, m or dimensionless.
     long step = -1;               ///< Time-step index (dynamics), -1 for statics.
+    double assemblySeconds = 0.0; ///< Wall time spent assembling residuals and Jacobians, s.
+    double factorSeconds = 0.0;   ///< Wall time spent in sparse LU analysis, factorisation and solves, s.
 };
 
 /// Motion of a node in the inertial frame.
@@ -231,6 +233,11 @@ public:
     int constraintEquationCount() const;
     /// Motion of a node (latest trial if pending, else accepted).
     NodeMotion motion(NodeId node) const;
+    /// Motion of every interface node, in interfaceNodes() order.
+    std::vector<NodeMotion> interfaceMotion() const;
+    /// Sets the loads of every interface node (interfaceNodes() order; inertial frame, N and N m).
+    /// `moments` may be empty; moments on ANCF nodes must be zero. Other nodes keep their loads.
+    void setInterfaceLoads(const std::vector<Vec3>& forces, const std::vector<Vec3>& moments = {});
     /// Nodes the coupling maps to (set by the builders; may be edited).
     std::vector<NodeId>& interfaceNodes();
     const std::vector<NodeId>& interfaceNodes() const;

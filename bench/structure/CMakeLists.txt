@@ -1,0 +1,1 @@
+mantafsi_bench(structure_bench SOURCES StructureBench.cpp LIBS mantafsi_structure)

@@ -40,7 +40,7 @@ void perturb(std::vector<NodeConfig>& cfg, int i, double eps) {
     }
 }
 
-// Max |K_ad - K_fd| relative to max |K_ad|, central differences of the force.
+// Max |K_ad - K_fd| relative to max(max |K_ad|, 1), central differences of the force.
 double tangentError(std::vector<NodeConfig> cfg,
                     const std::function<void(const NodeConfig*, double*, double*)>& eval) {
     const int N = 6 * static_cast<int>(cfg.size());
@@ -59,7 +59,7 @@ double tangentError(std::vector<NodeConfig> cfg,
             kmax = std::max(kmax, std::abs(K[i * N + j]));
         }
     }
-    return err / kmax;
+    return err / std::max(kmax, 1.0);  // linear constraints have K = 0: absolute error then
 }
 
 // Central differences with h = 1e-6 on O(1) data: truncation ~h^2, round-off ~1e-16/h.
@@ -170,6 +170,32 @@ TEST(StructureKernels, ConstraintTangentsMatchFiniteDifferences) {
             }
         };
         EXPECT_LT(tangentError(cfg, eval), kFdTol) << "constraint type " << static_cast<int>(t);
+    }
+    // Links of an ANCF node b to a frame node a, and the ANCF clamp.
+    for (ConstraintType t : {ConstraintType::PointLink, ConstraintType::SlopeLink, ConstraintType::Clamp}) {
+        ConstraintData c;
+        c.type = t;
+        c.bFrame = false;
+        c.sa = {0.3, -0.1, 0.2};
+        c.u = {1.0, 0.0, 0.0};
+        c.w = {0.0, 0.8, -0.6};
+        c.r0 = {0.1, 0.2, 0.3};
+        std::vector<NodeConfig> cfg(2);
+        cfg[0].r = {u(rng), u(rng), u(rng)};
+        cfg[0].q = randomQuat(rng);
+        cfg[1].frame = false;
+        cfg[1].r = {u(rng), u(rng), u(rng)};
+        cfg[1].d = {u(rng), 1.0 + u(rng), u(rng)};
+        const double lam[6] = {0.7, -1.1, 0.4, 2.0, -0.5, 0.9};
+        auto eval = [&](const NodeConfig* n, double* f, double* K) {
+            double g[6], G[72];
+            const int m = constraintEval(c, n, 0.0, lam, g, G, K);
+            for (int i = 0; i < 12; ++i) {
+                f[i] = 0.0;
+                for (int k = 0; k < m; ++k) f[i] += G[k * 12 + i] * lam[k];
+            }
+        };
+        EXPECT_LT(tangentError(cfg, eval), kFdTol) << "ANCF constraint type " << static_cast<int>(t);
     }
 }
 

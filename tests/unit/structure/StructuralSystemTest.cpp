@@ -81,5 +81,62 @@ TEST(StructuralSystem, NonConvergedStepsAreReportedUpToTheLimit) {
     EXPECT_THROW(s.step(2e-2), NumericalError);
 }
 
+TEST(StructuralSystem, RayleighDampingDissipatesFreeVibration) {
+    // Mass-proportional damping: dE/dt = -2 alphaM KE and KE averages E/2 over a cycle, so the
+    // energy of a free vibration decays as exp(-alphaM t).
+    std::vector<NodeId> n;
+    StructuralSystem s = cantilever(n);
+    s.setNodalForce(n.back(), {0.0, 0.0, -100.0});
+    s.solveStatic({});
+    s.clearNodalLoads();
+    HhtSettings h;
+    h.alpha = 0.0;
+    s.setIntegrator(h);
+    const double alphaM = 10.0, T = 0.2;
+    s.setRayleighDamping(alphaM, 0.0);
+    const double e0 = s.strainEnergy();
+    for (int k = 1; k <= 400; ++k) s.step(k * T / 400);
+    const double ratio = (s.strainEnergy() + s.kineticEnergy()) / e0;
+    // 25 %: the kinetic share oscillates at twice the frequency, 1.6 cycles are simulated.
+    EXPECT_NEAR(ratio / std::exp(-alphaM * T), 1.0, 0.25);
+}
+
+TEST(StructuralSystem, InterfaceLoadsAndMotionFollowInterfaceNodes) {
+    std::vector<NodeId> n;
+    StructuralSystem s = cantilever(n);
+    s.interfaceNodes() = {n[2], n[4]};
+    s.setInterfaceLoads({{0.0, 0.0, 0.0}, {0.0, 0.0, -1.0}}, {{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}});
+    s.solveStatic({});
+    const std::vector<NodeMotion> m = s.interfaceMotion();
+    ASSERT_EQ(m.size(), 2u);
+    EXPECT_LT(m[1].position.z, 0.0);
+    EXPECT_THROW(s.setInterfaceLoads({{0.0, 0.0, 1.0}}), std::invalid_argument);
+}
+
+TEST(StructuralSystem, SphericalWeldAndAncfLinksHoldUnderDynamics) {
+    // A rigid body on a spherical joint, a second body welded to it, and an ANCF cable whose
+    // first node is point- and slope-linked to the second body; gravity swings the assembly.
+    StructuralSystem s;
+    const Mat3 J{0.01, 0.0, 0.0, 0.0, 0.01, 0.0, 0.0, 0.0, 0.01};
+    const NodeId a = s.addRigidBody({{0.5, 0.0, 0.0}, {}, 1.0, J});
+    const NodeId b = s.addRigidBody({{1.0, 0.0, 0.0}, {}, 0.5, J});
+    s.addSpherical(kGround, a, {0.0, 0.0, 0.0});
+    s.addWeld(a, b);
+    const NodeId c0 = s.addAncfNode({1.0, 0.0, 0.0}, {1.0, 0.0, 0.0});
+    const NodeId c1 = s.addAncfNode({1.5, 0.0, 0.0}, {1.0, 0.0, 0.0});
+    s.addCable(c0, c1, {1e7, 1e-4, 1e-9, 1000.0});
+    s.addPointLink(c0, b);
+    s.addSlopeLink(c0, b);
+    s.setGravity({0.0, 0.0, -9.81});
+    s.setIntegrator({});
+    double viol = 0.0;
+    for (int k = 1; k <= 100; ++k) {
+        s.step(k * 1e-3);
+        viol = std::max(viol, s.constraintViolation());
+    }
+    EXPECT_LT(viol, 1e-10);  // constraints hold at position level every step
+    EXPECT_LT(s.motion(c1).position.z, -1e-3);
+}
+
 }  // namespace
 }  // namespace mantafsi::structure

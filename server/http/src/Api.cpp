@@ -1,0 +1,1139 @@
+#include "mantafsi/http/Api.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "mantafsi/caseio/Presets.hpp"
+#include "mantafsi/caseio/Validation.hpp"
+#include "mantafsi/http/Protocol.hpp"
+#include "mantafsi/jobs/EventHub.hpp"
+#include "mantafsi/jobs/JobQueue.hpp"
+#include "mantafsi/jobs/Metrics.hpp"
+#include "mantafsi/store/Crypto.hpp"
+#include "mantafsi/store/FileOps.hpp"
+
+namespace mantafsi::http {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kJson = "application/json";
+constexpr const char* kProblemJson = "application/problem+json";
+constexpr const char* kOgcExceptions = "http://www.opengis.net/def/exceptions/ogcapi-processes-1/1.0/";
+constexpr const char* kProcessId = "fsi";
+
+/// Statuses GET /jobs?status= accepts.
+const std::set<std::string> kStatuses = {"accepted", "running", "successful", "failed", "dismissed"};
+
+Response jsonResponse(int status, const json& body) {
+    Response r;
+    r.status = status;
+    r.set("Content-Type", kJson);
+    r.body = body.dump();
+    return r;
+}
+
+/// An RFC 7807 problem document; the type URI names the problem, the detail is for people.
+Response problem(int status, const std::string& slug, const std::string& title, const std::string& detail,
+                 json extra = json::object()) {
+    const bool ogc = slug == "no-such-job" || slug == "result-not-ready" || slug == "no-such-process";
+    json body = {{"type", (ogc ? std::string(kOgcExceptions) : std::string("urn:mantafsi:problem:")) + slug},
+                 {"title", title},
+                 {"status", status}};
+    if (!detail.empty()) body["detail"] = detail;
+    for (auto& [k, v] : extra.items()) body[k] = v;
+    Response r;
+    r.status = status;
+    r.set("Content-Type", kProblemJson);
+    r.body = body.dump();
+    return r;
+}
+
+Response notFoundJob() {
+    return problem(404, "no-such-job", "No such job", "there is no job with this id visible to your token");
+}
+
+Response internalError() {
+    return problem(500, "internal-error", "Internal error",
+                   "the server could not complete the request; the event was logged");
+}
+
+std::string lower(std::string_view s) {
+    std::string out(s);
+    for (auto& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return out;
+}
+
+bool isJsonContentType(std::string_view ct) {
+    const std::string t = lower(ct.substr(0, ct.find(';')));
+    std::string_view v = t;
+    while (!v.empty() && v.back() == ' ') v.remove_suffix(1);
+    return v == "application/json" || (v.size() > 5 && v.substr(v.size() - 5) == "+json");
+}
+
+json linkTo(const std::string& href, const std::string& rel, const std::string& type = kJson,
+            const std::string& title = {}) {
+    json l = {{"href", href}, {"rel", rel}, {"type", type}};
+    if (!title.empty()) l["title"] = title;
+    return l;
+}
+
+json estimateJson(const caseio::CostEstimate& c) {
+    return {{"coreSeconds", c.coreSeconds}, {"coreHours", c.coreSeconds / 3600.0}, {"steps", c.steps},
+            {"panels", c.panels},           {"particlesAtEnd", c.particlesAtEnd},  {"memoryBytes", c.memoryBytes}};
+}
+
+json errorsJson(const std::vector<caseio::ValidationError>& errors, const std::string& prefix) {
+    json out = json::array();
+    for (const auto& e : errors) out.push_back({{"pointer", prefix + e.pointer}, {"message", e.message}});
+    return out;
+}
+
+/// Escapes a JSON-pointer reference token (RFC 6901 §3).
+std::string escapePointerToken(const std::string& s) {
+    std::string out;
+    for (const char c : s) {
+        if (c == '~') out += "~0";
+        else if (c == '/') out += "~1";
+        else out += c;
+    }
+    return out;
+}
+
+/// Numbers (and booleans/strings) of a summary, flattened with '.' between nested keys.
+void flattenSummary(const json& node, const std::string& prefix, std::map<std::string, json>& out) {
+    if (node.is_object()) {
+        for (const auto& [k, v] : node.items()) flattenSummary(v, prefix.empty() ? k : prefix + "." + k, out);
+    } else if (node.is_number() || node.is_boolean() || node.is_string()) {
+        if (!prefix.empty()) out[prefix] = node;
+    }
+}
+
+std::string csvField(const json& v) {
+    if (v.is_null()) return {};
+    std::string s = v.is_string() ? v.get<std::string>() : v.dump();
+    if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+    std::string q = "\"";
+    for (const char c : s) {
+        if (c == '"') q += '"';
+        q += c;
+    }
+    return q + "\"";
+}
+
+/// A file name for Content-Disposition: the last path component, restricted to safe characters.
+std::string dispositionFor(const std::string& name, const std::string& mediaType) {
+    const std::string base = name.substr(name.rfind('/') == std::string::npos ? 0 : name.rfind('/') + 1);
+    std::string ascii;
+    for (const char c : base) ascii += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_') ? c : '_';
+    const bool inlineType = mediaType.rfind("image/", 0) == 0;
+    return std::string(inlineType ? "inline" : "attachment") + "; filename=\"" + ascii + "\"; filename*=UTF-8''" +
+           percentEncode(base);
+}
+
+/// Opens a regular file below `root` for reading, refusing symlinks and anything that resolves
+/// outside `root` (a symlinked directory, a moved data directory).
+std::shared_ptr<OpenFile> openBelow(const fs::path& root, const fs::path& path, struct stat& st) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0) return nullptr;
+    auto file = std::make_shared<OpenFile>(fd);
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) return nullptr;
+    std::error_code ec;
+    const fs::path real = fs::canonical(path, ec);
+    if (ec) return nullptr;
+    const std::string r = real.string(), base = root.string() + "/";
+    if (r.compare(0, base.size(), base) != 0) return nullptr;
+    return file;
+}
+
+}  // namespace
+
+/// One row of the routing table: method, path pattern ("{}" = one segment, "{+}" = the rest).
+struct Api::Route {
+    const char* method;
+    std::vector<std::string_view> pattern;
+    Handler handler;
+    bool needsAuth;
+};
+
+Api::Api(ApiConfig config, store::Store& store, jobs::JobQueue& queue, jobs::EventHub& events,
+         jobs::Metrics& metrics)
+    : config_(std::move(config)), store_(store), queue_(queue), events_(events), metrics_(metrics),
+      startedMicros_(store::nowMicros()) {
+    std::error_code ec;
+    canonicalDataDir_ = fs::canonical(config_.dataDir, ec);
+    if (ec) canonicalDataDir_ = config_.dataDir;
+}
+
+Api::~Api() = default;
+
+Response Api::transportProblem(const Request& request, int status, const std::string& slug,
+                               const std::string& title, const std::string& detail) {
+    Response r = problem(status, slug, title, detail);
+    r.close = true;
+    addCommonHeaders(request, r);
+    metrics_.countResponse(status);
+    return r;
+}
+
+Response Api::handle(const Request& request) {
+    Response response;
+    try {
+        response = dispatch(request);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "mantafsi: %s %s failed: %s\n", request.method.c_str(),
+                     std::string(splitTarget(request.target).first).c_str(), e.what());
+        response = internalError();
+    } catch (...) {
+        response = internalError();
+    }
+    try {
+        addCommonHeaders(request, response);
+    } catch (...) {
+        response = internalError();
+    }
+    metrics_.countResponse(response.status);
+    return response;
+}
+
+void Api::addCommonHeaders(const Request& request, Response& r) const {
+    r.set("Content-Security-Policy", "default-src 'self'");
+    r.set("X-Content-Type-Options", "nosniff");
+    r.set("Referrer-Policy", "no-referrer");
+    if (r.get("Cache-Control").empty()) r.set("Cache-Control", "no-store");
+    const std::string_view origin = request.header("origin");
+    if (!origin.empty() &&
+        std::find(config_.corsOrigins.begin(), config_.corsOrigins.end(), origin) != config_.corsOrigins.end()) {
+        r.set("Access-Control-Allow-Origin", std::string(origin));
+        r.set("Access-Control-Expose-Headers", "Location, ETag, Content-Range, Content-Disposition, Retry-After");
+        r.set("Vary", "Origin");
+        if (request.method == "OPTIONS") {
+            r.set("Access-Control-Allow-Methods", "GET, HEAD, POST, DELETE, OPTIONS");
+            r.set("Access-Control-Allow-Headers",
+                  "Authorization, Content-Type, Idempotency-Key, Last-Event-ID, If-None-Match, Range");
+            r.set("Access-Control-Max-Age", "600");
+        }
+    }
+}
+
+Response Api::dispatch(const Request& request) {
+    const auto [rawPath, query] = splitTarget(request.target);
+    if (rawPath.empty() || rawPath.front() != '/') {
+        return problem(400, "bad-target", "Bad request target", "the request target must be an absolute path");
+    }
+    // Segments, each percent-decoded on its own so an encoded '/' stays inside its segment.
+    std::vector<std::string> segments;
+    std::string_view rest = rawPath.substr(1);
+    if (!rest.empty() && rest.back() == '/') rest.remove_suffix(1);
+    while (!rest.empty()) {
+        const auto slash = std::min(rest.find('/'), rest.size());
+        auto decoded = percentDecode(rest.substr(0, slash));
+        if (!decoded) return problem(400, "bad-target", "Bad request target", "malformed percent-encoding in the path");
+        segments.push_back(std::move(*decoded));
+        rest = slash < rest.size() ? rest.substr(slash + 1) : std::string_view();
+    }
+
+    if (request.method == "OPTIONS") {
+        Response r;
+        r.status = 204;
+        r.set("Allow", "GET, HEAD, POST, DELETE, OPTIONS");
+        return r;
+    }
+    const std::string method = request.method == "HEAD" ? std::string("GET") : request.method;
+
+    const bool apiPath = !segments.empty() && std::any_of(routeTable().begin(), routeTable().end(), [&](const Route& r) {
+        return r.pattern.front() == segments.front();
+    });
+    if (!apiPath) {
+        if (method != "GET") {
+            Response r = problem(405, "method-not-allowed", "Method not allowed", "static files are read-only");
+            r.set("Allow", "GET, HEAD, OPTIONS");
+            return r;
+        }
+        return serveStatic(request, rawPath);
+    }
+
+    std::string allow;
+    for (const auto& route : routeTable()) {
+        Params params;
+        std::size_t i = 0;
+        bool match = true;
+        for (; i < route.pattern.size(); ++i) {
+            if (route.pattern[i] == "{+}") {
+                if (i >= segments.size()) {
+                    match = false;
+                    break;
+                }
+                std::string joined = segments[i];
+                for (std::size_t k = i + 1; k < segments.size(); ++k) joined += "/" + segments[k];
+                params.push_back(std::move(joined));
+                i = segments.size();
+                break;
+            }
+            if (i >= segments.size()) {
+                match = false;
+                break;
+            }
+            if (route.pattern[i] == "{}") params.push_back(segments[i]);
+            else if (route.pattern[i] != segments[i]) {
+                match = false;
+                break;
+            }
+        }
+        if (!match || i != segments.size()) continue;
+        if (method != route.method) {
+            if (allow.find(route.method) == std::string::npos) allow += (allow.empty() ? "" : ", ") + std::string(route.method);
+            continue;
+        }
+        store::User user;
+        if (route.needsAuth) {
+            Response failure;
+            auto u = authenticate(request, failure);
+            if (!u) return failure;
+            user = std::move(*u);
+        }
+        return (this->*route.handler)(request, user, params);
+    }
+    if (!allow.empty()) {
+        if (allow.find("GET") != std::string::npos) allow += ", HEAD";
+        Response r = problem(405, "method-not-allowed", "Method not allowed",
+                             request.method + " is not supported here; allowed: " + allow);
+        r.set("Allow", allow + ", OPTIONS");
+        return r;
+    }
+    return problem(404, "not-found", "Not found", "no such resource; see GET /api for the entry points");
+}
+
+std::optional<store::User> Api::authenticate(const Request& request, Response& failure) {
+    const std::string_view auth = request.header("authorization");
+    const auto unauthorized = [&](const std::string& detail, bool invalid) {
+        failure = problem(401, "unauthorized", "Authentication required", detail);
+        failure.set("WWW-Authenticate", invalid ? "Bearer realm=\"mantafsi\", error=\"invalid_token\""
+                                                : "Bearer realm=\"mantafsi\"");
+        return std::nullopt;
+    };
+    if (auth.empty()) {
+        return unauthorized("send 'Authorization: Bearer TOKEN'; the admin token is in DATA_DIR/token, "
+                            "`mantafsi token create USER` issues more", false);
+    }
+    if (auth.size() < 8 || lower(auth.substr(0, 7)) != "bearer ") {
+        return unauthorized("the Authorization header must use the Bearer scheme", true);
+    }
+    std::string_view token = auth.substr(7);
+    while (!token.empty() && token.front() == ' ') token.remove_prefix(1);
+    while (!token.empty() && token.back() == ' ') token.remove_suffix(1);
+    if (token.empty() || token.size() > 256) return unauthorized("the token is not valid", true);
+    const std::string hash = store::sha256Hex(token);
+    {
+        std::lock_guard lock(tokenMutex_);
+        auto it = tokenCache_.find(hash);
+        if (it != tokenCache_.end()) return it->second;
+    }
+    auto user = store_.userForTokenHash(hash);
+    if (!user) return unauthorized("the token is not valid", true);
+    std::lock_guard lock(tokenMutex_);
+    if (tokenCache_.size() > 10000) tokenCache_.clear();  // bounded: tokens are few, guesses are not cached
+    tokenCache_[hash] = *user;
+    return user;
+}
+
+std::optional<store::JobRow> Api::ownedJob(const std::string& id, const store::User& user) {
+    if (id.size() > 64) return std::nullopt;
+    auto row = store_.job(id);
+    if (!row || (!user.admin && row->userId != user.id)) return std::nullopt;
+    return row;
+}
+
+std::string Api::statusJson(const store::JobRow& row, bool withQueuePosition) {
+    double progress = row.progress;
+    std::string message = row.message;
+    if (row.status == store::status::kRunning) {
+        if (auto live = queue_.live(row.id)) {
+            progress = live->percent;
+            message = live->message;
+        }
+    }
+    const std::string self = "/jobs/" + row.id;
+    json j = {{"jobID", row.id},
+              {"processID", kProcessId},
+              {"type", "process"},
+              {"status", row.status},
+              {"message", message},
+              {"progress", static_cast<int>(std::clamp(progress, 0.0, 100.0))},
+              {"created", rfc3339(row.created)},
+              {"updated", rfc3339(row.updated)},
+              {"attempt", row.attempt}};
+    if (row.started) j["started"] = rfc3339(row.started);
+    if (row.finished) j["finished"] = rfc3339(row.finished);
+    if (withQueuePosition && row.status == store::status::kAccepted) j["queuePosition"] = store_.queuePosition(row.seq);
+    if (row.status == store::status::kFailed) {
+        j["failure"] = {{"kind", row.failureKind}, {"message", row.failureMessage}};
+        if (row.failedStep >= 0) j["failure"]["step"] = row.failedStep;
+    }
+    if (store::status::isFinal(row.status)) j["incomplete"] = row.incomplete;
+    if (!row.sweepId.empty()) {
+        j["sweepID"] = row.sweepId;
+        j["sweepIndex"] = row.sweepIndex;
+    }
+    j["estimate"] = {{"coreSeconds", row.costCoreSeconds}};
+    j["links"] = json::array({linkTo(self, "self", kJson, "job status"),
+                              linkTo(self + "/results", "http://www.opengis.net/def/rel/ogc/1.0/results", kJson,
+                                     "results"),
+                              linkTo(self + "/events", "monitor", "text/event-stream", "status events")});
+    return j.dump();
+}
+
+Api::StreamState Api::streamState(const std::string& jobId) {
+    StreamState s;
+    try {
+        const std::uint64_t version = events_.version(jobId);
+        auto row = store_.job(jobId);
+        if (!row) return s;
+        s.exists = true;
+        s.eventId = std::to_string(version);
+        s.json = statusJson(*row, true);
+        s.final = store::status::isFinal(row->status) && queue_.live(jobId) == std::nullopt;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "mantafsi: reading job %s for its event stream failed: %s\n", jobId.c_str(), e.what());
+        s.exists = false;
+    }
+    return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Catalogue
+
+Response Api::getLanding(const Request&, const store::User&, const Params&) {
+    return jsonResponse(200, {{"title", "mantafsi"},
+                              {"description", "Fluid-structure interaction of manta-ray-inspired robots as a service"},
+                              {"links", json::array({linkTo("/api", "self"), linkTo("/conformance", "http://www.opengis.net/def/rel/ogc/1.0/conformance"),
+                                                     linkTo("/processes", "http://www.opengis.net/def/rel/ogc/1.0/processes"),
+                                                     linkTo("/jobs", "http://www.opengis.net/def/rel/ogc/1.0/job-list"),
+                                                     linkTo("/schema/case", "describedby", "application/schema+json"),
+                                                     linkTo("/presets", "presets"), linkTo("/health", "health"),
+                                                     linkTo("/metrics", "metrics", "text/plain")})}});
+}
+
+Response Api::getHealth(const Request&, const store::User&, const Params&) {
+    const auto counts = store_.statusCounts();
+    const bool drain = draining();
+    Response r = jsonResponse(drain ? 503 : 200,
+                              {{"status", drain ? "draining" : "ok"},
+                               {"version", config_.version},
+                               {"workers", config_.workers},
+                               {"queued", counts.at(store::status::kAccepted)},
+                               {"running", queue_.runningCount()},
+                               {"uptimeSeconds", static_cast<double>(store::nowMicros() - startedMicros_) / 1e6}});
+    if (drain) r.set("Retry-After", std::to_string(config_.limits.drainRetryAfterSeconds));
+    return r;
+}
+
+Response Api::getMetrics(const Request&, const store::User&, const Params&) {
+    const auto counts = store_.statusCounts();
+    std::ostringstream os;
+    os << "# HELP mantafsi_queue_length Jobs accepted and waiting for a worker.\n"
+          "# TYPE mantafsi_queue_length gauge\n"
+       << "mantafsi_queue_length " << counts.at(store::status::kAccepted) << '\n'
+       << "# HELP mantafsi_running_jobs Jobs running in this process.\n"
+          "# TYPE mantafsi_running_jobs gauge\n"
+       << "mantafsi_running_jobs " << queue_.runningCount() << '\n'
+       << "# HELP mantafsi_workers Worker threads.\n# TYPE mantafsi_workers gauge\n"
+       << "mantafsi_workers " << config_.workers << '\n'
+       << "# HELP mantafsi_jobs Stored jobs by status.\n# TYPE mantafsi_jobs gauge\n";
+    for (const auto& [s, n] : counts) os << "mantafsi_jobs{status=\"" << s << "\"} " << n << '\n';
+    os << "# HELP mantafsi_draining 1 while the service drains for shutdown.\n# TYPE mantafsi_draining gauge\n"
+       << "mantafsi_draining " << (draining() ? 1 : 0) << '\n'
+       << metrics_.prometheusText();
+    Response r;
+    r.set("Content-Type", "text/plain; version=0.0.4; charset=utf-8");
+    r.body = os.str();
+    return r;
+}
+
+Response Api::getConformance(const Request&, const store::User&, const Params&) {
+    const std::string base = "http://www.opengis.net/spec/ogcapi-processes-1/1.0/conf/";
+    return jsonResponse(200, {{"conformsTo", json::array({base + "core", base + "json", base + "job-list",
+                                                          base + "dismiss", base + "ogc-process-description"})}});
+}
+
+namespace {
+
+json processSummary(const std::string& version) {
+    return {{"id", kProcessId},
+            {"title", "Coupled fluid-structure simulation of a manta-ray-inspired robot"},
+            {"description", "Runs one case: panel method + vortex particles coupled strongly to a beam skeleton. "
+                            "Input: a case document (GET /schema/case). Output: summary, time series, snapshots, "
+                            "images and VTK files."},
+            {"version", version},
+            {"jobControlOptions", json::array({"async-execute", "dismiss"})},
+            {"outputTransmission", json::array({"reference"})},
+            {"links", json::array({linkTo(std::string("/processes/") + kProcessId, "self")})}};
+}
+
+}  // namespace
+
+Response Api::getProcesses(const Request&, const store::User&, const Params&) {
+    return jsonResponse(200, {{"processes", json::array({processSummary(config_.version)})},
+                              {"links", json::array({linkTo("/processes", "self")})}});
+}
+
+Response Api::getProcess(const Request&, const store::User&, const Params&) {
+    json d = processSummary(config_.version);
+    json inputs = json::object();
+    const json& schema = caseio::caseSchema();
+    std::set<std::string> required;
+    if (schema.contains("required")) {
+        for (const auto& r : schema["required"]) required.insert(r.get<std::string>());
+    }
+    if (schema.contains("properties")) {
+        for (const auto& [name, sub] : schema["properties"].items()) {
+            inputs[name] = {{"title", name},
+                            {"description", sub.value("description", std::string())},
+                            {"minOccurs", required.count(name) ? 1 : 0},
+                            {"maxOccurs", 1},
+                            {"schema", sub}};
+        }
+    }
+    d["inputs"] = inputs;
+    d["outputs"] = {
+        {"summary", {{"title", "Run summary"}, {"description", "Thrust coefficient, efficiency, amplitudes, iterations"}, {"schema", {{"type", "object"}}}}},
+        {"artifacts", {{"title", "Result files"}, {"description", "Time series (CSV, JSON), snapshots, PNG images, VTK files"},
+                       {"schema", {{"type", "array"}}}}}};
+    d["links"] = json::array({linkTo(std::string("/processes/") + kProcessId, "self"),
+                              linkTo(std::string("/processes/") + kProcessId + "/execution",
+                                     "http://www.opengis.net/def/rel/ogc/1.0/execute"),
+                              linkTo("/schema/case", "describedby", "application/schema+json", "case schema")});
+    return jsonResponse(200, d);
+}
+
+Response Api::getCaseSchema(const Request&, const store::User&, const Params&) {
+    Response r;
+    r.set("Content-Type", "application/schema+json");
+    r.set("Cache-Control", "no-cache");
+    r.body = std::string(caseio::caseSchemaText());
+    return r;
+}
+
+Response Api::getPresets(const Request&, const store::User&, const Params&) {
+    json list = json::array();
+    for (const auto& p : caseio::presets()) {
+        list.push_back({{"name", p.name}, {"description", p.description},
+                        {"links", json::array({linkTo("/presets/" + percentEncode(p.name), "self")})}});
+    }
+    return jsonResponse(200, {{"presets", list}});
+}
+
+Response Api::getPreset(const Request&, const store::User&, const Params& params) {
+    const auto p = caseio::findPreset(params.at(0));
+    if (!p) return problem(404, "no-such-preset", "No such preset", "GET /presets lists the bundled cases");
+    Response r;
+    r.set("Content-Type", kJson);
+    r.set("Cache-Control", "no-cache");
+    r.body = std::string(p->text);
+    return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Submitting
+
+namespace {
+
+/// Reads a JSON request body within the limits; on failure `failure` holds the problem.
+std::optional<json> readJsonBody(const Request& request, const HttpLimits& limits, Response& failure) {
+    if (!isJsonContentType(request.header("content-type"))) {
+        failure = problem(415, "unsupported-media-type", "Unsupported media type",
+                          "send the document with 'Content-Type: application/json'");
+        return std::nullopt;
+    }
+    const int depth = jsonNestingDepth(request.body, limits.maxNestingDepth);
+    if (depth > limits.maxNestingDepth) {
+        failure = problem(422, "invalid-case", "Invalid case",
+                          "the document nests arrays/objects deeper than " + std::to_string(limits.maxNestingDepth) +
+                              " levels",
+                          {{"errors", json::array({{{"pointer", ""}, {"message", "nesting too deep"}}})}});
+        return std::nullopt;
+    }
+    try {
+        return json::parse(request.body);
+    } catch (const json::parse_error& e) {
+        failure = problem(400, "invalid-json", "Malformed JSON",
+                          "the body is not valid JSON (error at byte " + std::to_string(e.byte) + ")");
+        return std::nullopt;
+    }
+}
+
+caseio::ValidationLimits validationLimits(const HttpLimits& limits) {
+    caseio::ValidationLimits v;
+    v.maxDocumentBytes = limits.maxBodyBytes;
+    v.maxNestingDepth = limits.maxNestingDepth;
+    v.maxCostCoreHours = limits.maxCostCoreHours;
+    return v;
+}
+
+Response invalidCase(const caseio::ValidationReport& report, const std::string& prefix) {
+    json extra = {{"errors", errorsJson(report.errors, prefix)}};
+    if (report.cost.steps > 0) extra["estimate"] = estimateJson(report.cost);
+    const std::size_t n = report.errors.size();
+    return problem(422, "invalid-case", "Invalid case",
+                   std::to_string(n) + (n == 1 ? " problem" : " problems") + " in the case; see errors", extra);
+}
+
+}  // namespace
+
+Response Api::postJobs(const Request& request, const store::User& user, const Params&) {
+    Response failure;
+    auto doc = readJsonBody(request, config_.limits, failure);
+    if (!doc) return failure;
+    return submitCase(request, user, *doc, "");
+}
+
+Response Api::postExecution(const Request& request, const store::User& user, const Params&) {
+    Response failure;
+    auto doc = readJsonBody(request, config_.limits, failure);
+    if (!doc) return failure;
+    if (!doc->is_object() || !doc->contains("inputs") || !(*doc)["inputs"].is_object()) {
+        return problem(422, "invalid-execute-request", "Invalid execute request",
+                       "the body must be {\"inputs\": CASE} with the case document as an object",
+                       {{"errors", json::array({{{"pointer", "/inputs"}, {"message", "required object"}}})}});
+    }
+    return submitCase(request, user, (*doc)["inputs"], "/inputs");
+}
+
+Response Api::submitCase(const Request& request, const store::User& user, const json& document,
+                         const std::string& pointerPrefix) {
+    if (draining()) {
+        Response r = problem(503, "draining", "Service draining",
+                             "the service is shutting down and accepts no new jobs; retry later");
+        r.set("Retry-After", std::to_string(config_.limits.drainRetryAfterSeconds));
+        return r;
+    }
+    const std::string key(request.header("idempotency-key"));
+    if (key.size() > config_.limits.maxIdempotencyKeyBytes) {
+        return problem(400, "bad-idempotency-key", "Idempotency-Key too long",
+                       "at most " + std::to_string(config_.limits.maxIdempotencyKeyBytes) + " bytes");
+    }
+    json normalized;
+    const auto report = caseio::validateCase(document, validationLimits(config_.limits), &normalized);
+    if (!report.valid()) return invalidCase(report, pointerPrefix);
+
+    const std::string requestHash =
+        store::sha256Hex(request.method + " " + std::string(splitTarget(request.target).first) + "\n" + request.body);
+    const std::vector<store::NewJob> jobs = {{normalized.dump(), report.cost.coreSeconds, ""}};
+    const auto result = store_.insertJobs(user.id, jobs, nullptr, key, requestHash, config_.limits.maxQueuedPerUser);
+    using Kind = store::InsertResult::Kind;
+    if (result.kind == Kind::KeyConflict) {
+        return problem(422, "idempotency-key-reused", "Idempotency-Key reused",
+                       "this Idempotency-Key was used before with a different request body");
+    }
+    if (result.kind == Kind::QueueFull) {
+        Response r = problem(429, "queue-full", "Too many queued jobs",
+                             "you have " + std::to_string(result.queued) + " jobs waiting; the limit is " +
+                                 std::to_string(config_.limits.maxQueuedPerUser));
+        r.set("Retry-After", std::to_string(config_.limits.queueFullRetryAfterSeconds));
+        return r;
+    }
+    if (result.jobIds.size() != 1 || (result.kind == Kind::Replayed && !result.sweepId.empty())) {
+        return problem(422, "idempotency-key-reused", "Idempotency-Key reused",
+                       "this Idempotency-Key belongs to a different kind of request");
+    }
+    queue_.wake();
+    const auto row = store_.job(result.jobIds.front());
+    if (!row) return internalError();
+    Response r;
+    r.status = 201;
+    r.set("Content-Type", kJson);
+    r.set("Location", "/jobs/" + row->id);
+    if (result.kind == Kind::Replayed) r.set("Idempotent-Replayed", "true");
+    json body = json::parse(statusJson(*row, true));
+    body["estimate"] = estimateJson(report.cost);
+    r.body = body.dump();
+    events_.publish(row->id);
+    return r;
+}
+
+Response Api::postValidation(const Request& request, const store::User&, const Params&) {
+    Response failure;
+    auto doc = readJsonBody(request, config_.limits, failure);
+    if (!doc) return failure;
+    const auto report = caseio::validateCase(*doc, validationLimits(config_.limits));
+    json out = {{"valid", report.valid()}, {"errors", errorsJson(report.errors, "")}};
+    if (report.cost.steps > 0) out["estimate"] = estimateJson(report.cost);
+    return jsonResponse(200, out);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Jobs
+
+Response Api::getJobs(const Request& request, const store::User& user, const Params&) {
+    std::vector<std::string> statuses;
+    int limit = config_.limits.defaultListLimit;
+    std::int64_t cursor = 0;
+    std::string statusParam;
+    for (const auto& [k, v] : parseQuery(splitTarget(request.target).second)) {
+        if (k == "status") {
+            statusParam = v;
+            std::size_t start = 0;
+            while (start <= v.size()) {
+                const auto comma = std::min(v.find(',', start), v.size());
+                const std::string s = v.substr(start, comma - start);
+                if (!kStatuses.count(s)) {
+                    return problem(400, "bad-parameter", "Bad query parameter",
+                                   "status must be a comma-separated list of accepted, running, successful, failed, "
+                                   "dismissed",
+                                   {{"parameter", "status"}});
+                }
+                statuses.push_back(s);
+                start = comma + 1;
+            }
+        } else if (k == "limit") {
+            char* end = nullptr;
+            const long n = std::strtol(v.c_str(), &end, 10);
+            if (v.empty() || *end != '\0' || n < 1 || n > config_.limits.maxListLimit) {
+                return problem(400, "bad-parameter", "Bad query parameter",
+                               "limit must be an integer from 1 to " + std::to_string(config_.limits.maxListLimit),
+                               {{"parameter", "limit"}});
+            }
+            limit = static_cast<int>(n);
+        } else if (k == "cursor") {
+            char* end = nullptr;
+            const long long n = std::strtoll(v.c_str(), &end, 10);
+            if (v.empty() || *end != '\0' || n < 1) {
+                return problem(400, "bad-parameter", "Bad query parameter",
+                               "cursor must be the value from a 'next' link", {{"parameter", "cursor"}});
+            }
+            cursor = n;
+        }
+    }
+    const auto rows = store_.listJobs(user.admin ? 0 : user.id, statuses, limit + 1, cursor);
+    json list = json::array();
+    for (std::size_t i = 0; i < rows.size() && i < static_cast<std::size_t>(limit); ++i) {
+        list.push_back(json::parse(statusJson(rows[i], false)));
+    }
+    const std::string common = (statusParam.empty() ? std::string() : "status=" + percentEncode(statusParam) + "&") +
+                               "limit=" + std::to_string(limit);
+    json links = json::array({linkTo("/jobs?" + common + (cursor ? "&cursor=" + std::to_string(cursor) : ""), "self")});
+    if (rows.size() > static_cast<std::size_t>(limit)) {
+        links.push_back(linkTo("/jobs?" + common + "&cursor=" + std::to_string(rows[limit - 1].seq), "next"));
+    }
+    return jsonResponse(200, {{"jobs", list}, {"links", links}});
+}
+
+Response Api::getJob(const Request&, const store::User& user, const Params& params) {
+    const auto row = ownedJob(params.at(0), user);
+    if (!row) return notFoundJob();
+    Response r;
+    r.set("Content-Type", kJson);
+    r.body = statusJson(*row, true);
+    return r;
+}
+
+Response Api::deleteJob(const Request&, const store::User& user, const Params& params) {
+    const auto row = ownedJob(params.at(0), user);
+    if (!row) return notFoundJob();
+    const auto before = store_.dismiss(row->id);
+    if (before && *before == store::status::kRunning) queue_.cancel(row->id);
+    events_.publish(row->id);
+    const auto now = store_.job(row->id);
+    if (!now) return notFoundJob();
+    Response r;
+    r.set("Content-Type", kJson);
+    r.body = statusJson(*now, false);
+    return r;
+}
+
+Response Api::getEvents(const Request& request, const store::User& user, const Params& params) {
+    const auto row = ownedJob(params.at(0), user);
+    if (!row) return notFoundJob();
+    Response r;
+    r.sseJobId = row->id;
+    r.sseLastEventId = std::string(request.header("last-event-id"));
+    if (r.sseLastEventId.empty()) {
+        for (const auto& [k, v] : parseQuery(splitTarget(request.target).second)) {
+            if (k == "lastEventId") r.sseLastEventId = v;
+        }
+    }
+    r.set("Content-Type", "text/event-stream");
+    r.set("Cache-Control", "no-cache");
+    r.set("X-Accel-Buffering", "no");
+    return r;
+}
+
+Response Api::getResults(const Request&, const store::User& user, const Params& params) {
+    const auto row = ownedJob(params.at(0), user);
+    if (!row) return notFoundJob();
+    if (!store::status::isFinal(row->status)) {
+        return problem(404, "result-not-ready", "Result not ready",
+                       "the job is " + row->status + "; results appear when it has finished");
+    }
+    const std::string base = "/jobs/" + row->id + "/results/";
+    json files = json::array();
+    for (const auto& a : store_.artifacts(row->id)) {
+        std::string href = base;
+        for (std::size_t s = 0, e; s <= a.name.size(); s = e + 1) {
+            e = std::min(a.name.find('/', s), a.name.size());
+            href += (s ? "/" : "") + percentEncode(a.name.substr(s, e - s));
+        }
+        files.push_back({{"name", a.name}, {"href", href}, {"type", a.mediaType}, {"role", a.role},
+                         {"size", a.size}, {"sha256", a.sha256}});
+    }
+    json summary = json::object();
+    if (!row->summaryJson.empty()) summary = json::parse(row->summaryJson, nullptr, false);
+    if (summary.is_discarded()) summary = json::object();
+    return jsonResponse(200, {{"jobID", row->id},
+                              {"status", row->status},
+                              {"complete", row->status == store::status::kSuccessful && !row->incomplete},
+                              {"summary", summary},
+                              {"artifacts", files},
+                              {"links", json::array({linkTo("/jobs/" + row->id + "/results", "self"),
+                                                     linkTo("/jobs/" + row->id, "up")})}});
+}
+
+Response Api::getArtifact(const Request& request, const store::User& user, const Params& params) {
+    const auto row = ownedJob(params.at(0), user);
+    if (!row) return notFoundJob();
+    if (!store::status::isFinal(row->status)) {
+        return problem(404, "result-not-ready", "Result not ready", "the job is " + row->status);
+    }
+    // The name is only a key: the path on disk comes from the row the run wrote.
+    const auto a = store_.artifact(row->id, params.at(1));
+    if (!a) {
+        return problem(404, "no-such-artifact", "No such result file",
+                       "GET /jobs/" + row->id + "/results lists the files of this job");
+    }
+    struct stat st {};
+    auto file = store::isSafeRelativeName(a->relPath) ? openBelow(canonicalDataDir_, canonicalDataDir_ / a->relPath, st)
+                                                      : nullptr;
+    if (!file || static_cast<std::uint64_t>(st.st_size) != a->size) {
+        std::fprintf(stderr, "mantafsi: result file %s of job %s is missing or changed on disk\n", a->name.c_str(),
+                     row->id.c_str());
+        return problem(500, "artifact-unavailable", "Result file unavailable",
+                       "the stored file does not match its record; the event was logged");
+    }
+    const std::string etag = "\"" + a->sha256 + "\"";
+    Response r;
+    r.set("ETag", etag);
+    r.set("Accept-Ranges", "bytes");
+    r.set("Cache-Control", "private, no-cache");
+    r.set("Content-Disposition", dispositionFor(a->name, a->mediaType));
+    if (const auto inm = request.header("if-none-match"); !inm.empty() && etagMatches(inm, etag)) {
+        r.status = 304;
+        return r;
+    }
+    r.set("Content-Type", a->mediaType);
+    RangeDecision d;
+    const auto range = request.header("range");
+    const auto ifRange = request.header("if-range");
+    if (!range.empty() && (ifRange.empty() || ifRange == etag)) d = decideRange(range, a->size);
+    switch (d.kind) {
+        case RangeDecision::Kind::Unsatisfiable: {
+            Response p = problem(416, "range-not-satisfiable", "Range not satisfiable",
+                                 "the file has " + std::to_string(a->size) + " bytes");
+            p.set("Content-Range", "bytes */" + std::to_string(a->size));
+            p.set("ETag", etag);
+            return p;
+        }
+        case RangeDecision::Kind::Partial:
+            r.status = 206;
+            r.set("Content-Range", "bytes " + std::to_string(d.first) + "-" + std::to_string(d.last) + "/" +
+                                       std::to_string(a->size));
+            r.fileOffset = d.first;
+            r.fileLength = d.last - d.first + 1;
+            break;
+        case RangeDecision::Kind::Full:
+            r.fileOffset = 0;
+            r.fileLength = a->size;
+            break;
+    }
+    r.file = std::move(file);
+    return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sweeps
+
+Response Api::postSweeps(const Request& request, const store::User& user, const Params&) {
+    if (draining()) {
+        Response r = problem(503, "draining", "Service draining", "the service is shutting down; retry later");
+        r.set("Retry-After", std::to_string(config_.limits.drainRetryAfterSeconds));
+        return r;
+    }
+    Response failure;
+    auto doc = readJsonBody(request, config_.limits, failure);
+    if (!doc) return failure;
+    const auto bad = [](const std::string& pointer, const std::string& message) {
+        return problem(422, "invalid-sweep", "Invalid sweep", message,
+                       {{"errors", json::array({{{"pointer", pointer}, {"message", message}}})}});
+    };
+    if (!doc->is_object()) return bad("", "the body must be {\"base\": CASE, \"vary\": {POINTER: [values]}, \"maxParallel\": n}");
+    if (!doc->contains("base") || !(*doc)["base"].is_object()) return bad("/base", "required: the base case document");
+    if (!doc->contains("vary") || !(*doc)["vary"].is_object() || (*doc)["vary"].empty()) {
+        return bad("/vary", "required: an object mapping JSON pointers into the case to arrays of values");
+    }
+    int maxParallel = config_.workers;
+    if (doc->contains("maxParallel")) {
+        const auto& m = (*doc)["maxParallel"];
+        if (!m.is_number_integer() || m.get<long>() < 1 || m.get<long>() > 10000) {
+            return bad("/maxParallel", "must be an integer from 1 to 10000");
+        }
+        maxParallel = m.get<int>();
+    }
+    for (const auto& [k, v] : doc->items()) {
+        if (k != "base" && k != "vary" && k != "maxParallel") return bad("/" + escapePointerToken(k), "unknown member");
+    }
+    const json& base = (*doc)["base"];
+    std::vector<std::pair<json::json_pointer, const json*>> axes;
+    std::vector<std::string> axisNames;
+    long total = 1;
+    for (const auto& [pointer, values] : (*doc)["vary"].items()) {
+        const std::string where = "/vary/" + escapePointerToken(pointer);
+        if (!values.is_array() || values.empty()) return bad(where, "must be a non-empty array of values");
+        try {
+            axes.emplace_back(json::json_pointer(pointer), &values);
+        } catch (const json::exception&) {
+            return bad(where, "'" + pointer + "' is not a JSON pointer (e.g. /motion/frequency)");
+        }
+        if (pointer.empty()) return bad(where, "the pointer must name a field inside the case");
+        axisNames.push_back(pointer);
+        total *= static_cast<long>(values.size());
+        if (total > config_.limits.maxSweepCases) {
+            return bad("/vary", "the sweep expands to more than " + std::to_string(config_.limits.maxSweepCases) +
+                                    " cases");
+        }
+    }
+    const std::string key(request.header("idempotency-key"));
+    if (key.size() > config_.limits.maxIdempotencyKeyBytes) {
+        return problem(400, "bad-idempotency-key", "Idempotency-Key too long",
+                       "at most " + std::to_string(config_.limits.maxIdempotencyKeyBytes) + " bytes");
+    }
+
+    const auto vlimits = validationLimits(config_.limits);
+    std::vector<store::NewJob> jobs;
+    jobs.reserve(static_cast<std::size_t>(total));
+    json errors = json::array();
+    std::set<std::string> seen;
+    for (long i = 0; i < total; ++i) {
+        json c = base;
+        json values = json::object();
+        long rem = i;
+        for (std::size_t a = axes.size(); a-- > 0;) {  // the last axis varies fastest
+            const auto& arr = *axes[a].second;
+            const json& v = arr[static_cast<std::size_t>(rem % static_cast<long>(arr.size()))];
+            rem /= static_cast<long>(arr.size());
+            try {
+                c[axes[a].first] = v;
+            } catch (const json::exception&) {
+                return bad("/vary/" + escapePointerToken(axisNames[a]),
+                           "'" + axisNames[a] + "' does not lead to a field that can be set in the base case");
+            }
+            values[axisNames[a]] = v;
+        }
+        json normalized;
+        const auto report = caseio::validateCase(c, vlimits, &normalized);
+        if (!report.valid()) {
+            for (const auto& e : report.errors) {
+                std::string pointer = "/base" + e.pointer;
+                for (std::size_t a = 0; a < axes.size(); ++a) {
+                    if (e.pointer == axisNames[a] || e.pointer.rfind(axisNames[a] + "/", 0) == 0) {
+                        pointer = "/vary/" + escapePointerToken(axisNames[a]);
+                    }
+                }
+                if (errors.size() < 100 && seen.insert(pointer + "\n" + e.message).second) {
+                    errors.push_back({{"pointer", pointer},
+                                      {"message", "case " + std::to_string(i) + " " + values.dump() + ": " + e.message}});
+                }
+            }
+            continue;
+        }
+        jobs.push_back({normalized.dump(), report.cost.coreSeconds, values.dump()});
+    }
+    if (!errors.empty()) {
+        return problem(422, "invalid-sweep", "Invalid sweep", "some cases of the sweep are invalid; see errors",
+                       {{"errors", errors}});
+    }
+    store::SweepRow sweep;
+    sweep.id = store::newUuid();
+    sweep.maxParallel = maxParallel;
+    sweep.varyJson = (*doc)["vary"].dump();
+    const std::string requestHash =
+        store::sha256Hex(request.method + " " + std::string(splitTarget(request.target).first) + "\n" + request.body);
+    const auto result = store_.insertJobs(user.id, jobs, &sweep, key, requestHash, config_.limits.maxQueuedPerUser);
+    using Kind = store::InsertResult::Kind;
+    if (result.kind == Kind::KeyConflict || (result.kind == Kind::Replayed && result.sweepId.empty())) {
+        return problem(422, "idempotency-key-reused", "Idempotency-Key reused",
+                       "this Idempotency-Key was used before with a different request");
+    }
+    if (result.kind == Kind::QueueFull) {
+        Response r = problem(429, "queue-full", "Too many queued jobs",
+                             "you have " + std::to_string(result.queued) + " jobs waiting and the sweep adds " +
+                                 std::to_string(jobs.size()) + "; the limit is " +
+                                 std::to_string(config_.limits.maxQueuedPerUser));
+        r.set("Retry-After", std::to_string(config_.limits.queueFullRetryAfterSeconds));
+        return r;
+    }
+    queue_.wake();
+    Response r = sweepDocument(result.sweepId, 201);
+    r.set("Location", "/sweeps/" + result.sweepId);
+    if (result.kind == Kind::Replayed) r.set("Idempotent-Replayed", "true");
+    return r;
+}
+
+Response Api::sweepDocument(const std::string& sweepId, int status) {
+    const auto sweep = store_.sweep(sweepId);
+    if (!sweep) return problem(404, "no-such-sweep", "No such sweep", "");
+    const auto children = store_.sweepJobs(sweepId);
+    json counts = {{"accepted", 0}, {"running", 0}, {"successful", 0}, {"failed", 0}, {"dismissed", 0}};
+    json table = json::array();
+    for (const auto& j : children) {
+        counts[j.status] = counts[j.status].get<long>() + 1;
+        json row = {{"index", j.sweepIndex}, {"jobID", j.id}, {"status", j.status},
+                    {"progress", static_cast<int>(j.progress)},
+                    {"values", json::parse(j.sweepValuesJson.empty() ? "{}" : j.sweepValuesJson, nullptr, false)},
+                    {"href", "/jobs/" + j.id}};
+        if (!j.summaryJson.empty()) {
+            std::map<std::string, json> flat;
+            flattenSummary(json::parse(j.summaryJson, nullptr, false), "", flat);
+            row["summary"] = flat;
+        }
+        table.push_back(std::move(row));
+    }
+    const long open = counts["accepted"].get<long>() + counts["running"].get<long>();
+    const std::string state = open == 0 ? "finished" : counts["running"].get<long>() > 0 || open < static_cast<long>(children.size()) ? "running" : "accepted";
+    const std::string self = "/sweeps/" + sweepId;
+    return jsonResponse(status, {{"sweepID", sweepId},
+                                 {"status", state},
+                                 {"created", rfc3339(sweep->created)},
+                                 {"maxParallel", sweep->maxParallel},
+                                 {"vary", json::parse(sweep->varyJson, nullptr, false)},
+                                 {"total", children.size()},
+                                 {"counts", counts},
+                                 {"jobs", table},
+                                 {"links", json::array({linkTo(self, "self"),
+                                                        linkTo(self + "/results.csv", "results", "text/csv")})}});
+}
+
+Response Api::getSweep(const Request&, const store::User& user, const Params& params) {
+    const auto sweep = params.at(0).size() <= 64 ? store_.sweep(params.at(0)) : std::nullopt;
+    if (!sweep || (!user.admin && sweep->userId != user.id)) {
+        return problem(404, "no-such-sweep", "No such sweep", "there is no sweep with this id visible to your token");
+    }
+    return sweepDocument(sweep->id, 200);
+}
+
+Response Api::getSweepCsv(const Request&, const store::User& user, const Params& params) {
+    const auto sweep = params.at(0).size() <= 64 ? store_.sweep(params.at(0)) : std::nullopt;
+    if (!sweep || (!user.admin && sweep->userId != user.id)) {
+        return problem(404, "no-such-sweep", "No such sweep", "there is no sweep with this id visible to your token");
+    }
+    std::vector<std::string> axes;
+    const json vary = json::parse(sweep->varyJson, nullptr, false);
+    if (vary.is_object()) {
+        for (const auto& [k, v] : vary.items()) axes.push_back(k);
+    }
+    const auto children = store_.sweepJobs(sweep->id);
+    std::vector<std::map<std::string, json>> summaries(children.size());
+    std::set<std::string> columns;
+    for (std::size_t i = 0; i < children.size(); ++i) {
+        if (children[i].summaryJson.empty()) continue;
+        flattenSummary(json::parse(children[i].summaryJson, nullptr, false), "", summaries[i]);
+        for (const auto& [k, v] : summaries[i]) columns.insert(k);
+    }
+    std::ostringstream os;
+    os << "index,jobID,status";
+    for (const auto& a : axes) os << ',' << csvField(a);
+    for (const auto& c : columns) os << ',' << csvField(c);
+    os << '\n';
+    for (std::size_t i = 0; i < children.size(); ++i) {
+        const auto& j = children[i];
+        const json values = json::parse(j.sweepValuesJson.empty() ? "{}" : j.sweepValuesJson, nullptr, false);
+        os << j.sweepIndex << ',' << j.id << ',' << j.status;
+        for (const auto& a : axes) os << ',' << csvField(values.is_object() && values.contains(a) ? values[a] : json());
+        for (const auto& c : columns) {
+            const auto it = summaries[i].find(c);
+            os << ',' << (it == summaries[i].end() ? std::string() : csvField(it->second));
+        }
+        os << '\n';
+    }
+    Response r;
+    r.set("Content-Type", "text/csv; charset=utf-8");
+    r.set("Content-Disposition", "attachment; filename=\"sweep-" + sweep->id + ".csv\"");
+    r.body = os.str();
+    return r;
+}
+
+Response Api::deleteSweep(const Request&, const store::User& user, const Params& params) {
+    const auto sweep = params.at(0).size() <= 64 ? store_.sweep(params.at(0)) : std::nullopt;
+    if (!sweep || (!user.admin && sweep->userId != user.id)) {
+        return problem(404, "no-such-sweep", "No such sweep", "there is no sweep with this id visible to your token");
+    }
+    for (const auto& id : store_.dismissSweep(sweep->id)) queue_.cancel(id);
+    for (const auto& j : store_.sweepJobs(sweep->id)) events_.publish(j.id);
+    return sweepDocument(sweep->id, 200);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Static files (the viewer)
+
+Response Api::serveStatic(const Request& request, std::string_view rawPath) {
+    const auto notFound = [] { return problem(404, "not-found", "Not found", "no such file"); };
+    auto decoded = percentDecode(rawPath);
+    if (!decoded || decoded->empty()) return notFound();
+    std::string rel = decoded->substr(1);
+    if (rel.empty() || rel.back() == '/') rel += "index.html";
+    if (!store::isSafeRelativeName(rel)) return notFound();
+    std::error_code ec;
+    const fs::path root = fs::canonical(config_.staticDir, ec);
+    if (ec) return notFound();
+    struct stat st {};
+    auto file = openBelow(root, root / rel, st);
+    if (!file) return notFound();
+    Response r;
+    r.set("Content-Type", std::string(mediaTypeForFile(rel)));
+    r.set("Cache-Control", "no-cache");
+    r.file = std::move(file);
+    r.fileOffset = 0;
+    r.fileLength = static_cast<std::uint64_t>(st.st_size);
+    (void)request;
+    return r;
+}
+
+const std::vector<Api::Route>& Api::routeTable() {
+    // One line per route; POST /jobs/{id}/renders (on-demand images) joins here.
+    static const std::vector<Api::Route> table = {
+        {"GET", {"api"}, &Api::getLanding, false},
+        {"GET", {"health"}, &Api::getHealth, false},
+        {"GET", {"metrics"}, &Api::getMetrics, false},
+        {"GET", {"conformance"}, &Api::getConformance, false},
+        {"GET", {"processes"}, &Api::getProcesses, false},
+        {"GET", {"processes", "fsi"}, &Api::getProcess, false},
+        {"POST", {"processes", "fsi", "execution"}, &Api::postExecution, true},
+        {"POST", {"jobs"}, &Api::postJobs, true},
+        {"GET", {"jobs"}, &Api::getJobs, true},
+        {"GET", {"jobs", "{}"}, &Api::getJob, true},
+        {"DELETE", {"jobs", "{}"}, &Api::deleteJob, true},
+        {"GET", {"jobs", "{}", "events"}, &Api::getEvents, true},
+        {"GET", {"jobs", "{}", "results"}, &Api::getResults, true},
+        {"GET", {"jobs", "{}", "results", "{+}"}, &Api::getArtifact, true},
+        {"POST", {"sweeps"}, &Api::postSweeps, true},
+        {"GET", {"sweeps", "{}"}, &Api::getSweep, true},
+        {"DELETE", {"sweeps", "{}"}, &Api::deleteSweep, true},
+        {"GET", {"sweeps", "{}", "results.csv"}, &Api::getSweepCsv, true},
+        {"POST", {"validation"}, &Api::postValidation, true},
+        {"GET", {"schema", "case"}, &Api::getCaseSchema, false},
+        {"GET", {"presets"}, &Api::getPresets, false},
+        {"GET", {"presets", "{}"}, &Api::getPreset, false},
+    };
+    return table;
+}
+
+}  // namespace mantafsi::http

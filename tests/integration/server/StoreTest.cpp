@@ -1,0 +1,203 @@
+// The SQLite store on a real database file: schema version, WAL, claims, recovery, idempotency,
+// queue limits, artifacts in the success transaction.
+
+#include <sqlite3.h>
+
+#include <atomic>
+#include <set>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "TestKit.hpp"
+#include "mantafsi/store/Crypto.hpp"
+#include "mantafsi/store/FileOps.hpp"
+#include "mantafsi/store/Store.hpp"
+
+using namespace mantafsi;
+
+namespace {
+
+std::string pragma(const std::filesystem::path& db, const char* sql) {
+    sqlite3* h = nullptr;
+    sqlite3_open(db.c_str(), &h);
+    sqlite3_stmt* s = nullptr;
+    sqlite3_prepare_v2(h, sql, -1, &s, nullptr);
+    std::string out;
+    if (sqlite3_step(s) == SQLITE_ROW) out = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
+    sqlite3_finalize(s);
+    sqlite3_close(h);
+    return out;
+}
+
+std::vector<store::NewJob> oneJob() {
+    return {{"{\"name\":\"x\"}", 1.0, ""}};
+}
+
+}  // namespace
+
+TEST(Store, CreatesAVersionedSchemaInWalModeAndReopens) {
+    testkit::TempDir dir;
+    const auto db = dir.path() / "m.db";
+    {
+        store::Store s(db);
+        EXPECT_EQ(s.schemaVersion(), 1);
+        EXPECT_EQ(s.integrityCheck(), "ok");
+    }
+    EXPECT_EQ(pragma(db, "PRAGMA journal_mode"), "wal");
+    EXPECT_EQ(pragma(db, "PRAGMA user_version"), "1");
+    store::Store again(db);
+    EXPECT_EQ(again.schemaVersion(), 1);
+}
+
+TEST(Store, RefusesADatabaseFromANewerVersion) {
+    testkit::TempDir dir;
+    const auto db = dir.path() / "m.db";
+    { store::Store s(db); }
+    sqlite3* h = nullptr;
+    sqlite3_open(db.c_str(), &h);
+    sqlite3_exec(h, "PRAGMA user_version=99", nullptr, nullptr, nullptr);
+    sqlite3_close(h);
+    EXPECT_THROW(store::Store s(db), std::runtime_error);
+}
+
+TEST(Store, TokensAreStoredHashedAndMapToTheirUser) {
+    testkit::TempDir dir;
+    store::Store s(dir.path() / "m.db");
+    const std::string token = s.createToken("alice", false);
+    const auto u = s.userForTokenHash(store::sha256Hex(token));
+    ASSERT_TRUE(u);
+    EXPECT_EQ(u->name, "alice");
+    EXPECT_FALSE(u->admin);
+    EXPECT_FALSE(s.userForTokenHash(token));  // the plain token is not a key
+    EXPECT_EQ(pragma(dir.path() / "m.db", "SELECT count(*) FROM tokens WHERE hash LIKE 'mfs_%'"), "0");
+}
+
+TEST(Store, ConcurrentClaimsStartEveryJobExactlyOnce) {
+    testkit::TempDir dir;
+    store::Store s(dir.path() / "m.db");
+    s.createToken("u", false);
+    const auto user = s.userForTokenHash(store::sha256Hex(s.createToken("u", false)))->id;
+    for (int i = 0; i < 50; ++i) s.insertJobs(user, oneJob(), nullptr, "", "", 1000);
+    std::mutex m;
+    std::multiset<std::string> claimed;
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 4; ++t) {
+        threads.emplace_back([&] {
+            while (auto c = s.claimNext(1000)) {
+                std::lock_guard lock(m);
+                claimed.insert(c->row.id);
+            }
+        });
+    }
+    for (auto& t : threads) t.join();
+    EXPECT_EQ(claimed.size(), 50u);
+    EXPECT_EQ(std::set<std::string>(claimed.begin(), claimed.end()).size(), 50u);
+}
+
+TEST(Store, ClaimsRespectRunningPerUserAndSweepMaxParallel) {
+    testkit::TempDir dir;
+    store::Store s(dir.path() / "m.db");
+    const auto user = s.userForTokenHash(store::sha256Hex(s.createToken("u", false)))->id;
+    store::SweepRow sweep{store::newUuid(), 0, 0, 2, "{}"};
+    s.insertJobs(user, std::vector<store::NewJob>(5, oneJob().front()), &sweep, "", "", 1000);
+    EXPECT_TRUE(s.claimNext(10));
+    EXPECT_TRUE(s.claimNext(10));
+    EXPECT_FALSE(s.claimNext(10));  // maxParallel 2
+    const auto other = s.userForTokenHash(store::sha256Hex(s.createToken("v", false)))->id;
+    s.insertJobs(other, oneJob(), nullptr, "", "", 1000);
+    s.insertJobs(other, oneJob(), nullptr, "", "", 1000);
+    EXPECT_TRUE(s.claimNext(1));
+    EXPECT_FALSE(s.claimNext(1));  // v already runs one
+}
+
+TEST(Store, IdempotencyKeyReplaysTheOriginalAndRejectsADifferentBody) {
+    testkit::TempDir dir;
+    store::Store s(dir.path() / "m.db");
+    const auto user = s.userForTokenHash(store::sha256Hex(s.createToken("u", false)))->id;
+    const auto a = s.insertJobs(user, oneJob(), nullptr, "k1", "h1", 1000);
+    const auto b = s.insertJobs(user, oneJob(), nullptr, "k1", "h1", 1000);
+    const auto c = s.insertJobs(user, oneJob(), nullptr, "k1", "h2", 1000);
+    EXPECT_EQ(a.kind, store::InsertResult::Kind::Created);
+    EXPECT_EQ(b.kind, store::InsertResult::Kind::Replayed);
+    EXPECT_EQ(b.jobIds, a.jobIds);
+    EXPECT_EQ(c.kind, store::InsertResult::Kind::KeyConflict);
+    EXPECT_EQ(s.queuedCount(user), 1);
+}
+
+TEST(Store, QueueLimitCountsOnlyWaitingJobsOfThatUser) {
+    testkit::TempDir dir;
+    store::Store s(dir.path() / "m.db");
+    const auto user = s.userForTokenHash(store::sha256Hex(s.createToken("u", false)))->id;
+    EXPECT_EQ(s.insertJobs(user, oneJob(), nullptr, "", "", 2).kind, store::InsertResult::Kind::Created);
+    EXPECT_EQ(s.insertJobs(user, oneJob(), nullptr, "", "", 2).kind, store::InsertResult::Kind::Created);
+    const auto full = s.insertJobs(user, oneJob(), nullptr, "", "", 2);
+    EXPECT_EQ(full.kind, store::InsertResult::Kind::QueueFull);
+    EXPECT_EQ(full.queued, 2);
+    ASSERT_TRUE(s.claimNext(10));
+    EXPECT_EQ(s.insertJobs(user, oneJob(), nullptr, "", "", 2).kind, store::InsertResult::Kind::Created);
+}
+
+TEST(Store, RecoveryRequeuesRunningJobsUntilTheAttemptsAreUsedUp) {
+    testkit::TempDir dir;
+    store::Store s(dir.path() / "m.db");
+    const auto user = s.userForTokenHash(store::sha256Hex(s.createToken("u", false)))->id;
+    const auto id = s.insertJobs(user, oneJob(), nullptr, "", "", 10).jobIds.front();
+    for (int attempt = 1; attempt <= 2; ++attempt) {
+        ASSERT_TRUE(s.claimNext(10));
+        const auto [requeued, failed] = s.recoverInterrupted(2);
+        EXPECT_EQ(requeued.size(), attempt < 2 ? 1u : 0u);
+        EXPECT_EQ(failed.size(), attempt < 2 ? 0u : 1u);
+    }
+    const auto row = s.job(id);
+    EXPECT_EQ(row->status, "failed");
+    EXPECT_EQ(row->failureKind, "AttemptsExhausted");
+    EXPECT_EQ(row->attempt, 2);
+}
+
+TEST(Store, SuccessRecordsTheArtifactsInTheSameTransaction) {
+    testkit::TempDir dir;
+    store::Store s(dir.path() / "m.db");
+    const auto user = s.userForTokenHash(store::sha256Hex(s.createToken("u", false)))->id;
+    const auto id = s.insertJobs(user, oneJob(), nullptr, "", "", 10).jobIds.front();
+    ASSERT_TRUE(s.claimNext(10));
+    const std::string sha(64, 'a');
+    s.finishJob(id, "successful", "finished", "", "", -1, false, "{\"CT\":0.1}",
+                {{"summary.json", "application/json", "summary", 10, sha, "results/" + id + "/summary.json"}});
+    EXPECT_EQ(s.job(id)->status, "successful");
+    EXPECT_EQ(s.job(id)->progress, 100.0);
+    ASSERT_TRUE(s.artifact(id, "summary.json"));
+    EXPECT_FALSE(s.artifact(id, "../summary.json"));
+    // A bad row (digest of the wrong length) rolls back the whole outcome, status included.
+    const auto id2 = s.insertJobs(user, oneJob(), nullptr, "", "", 10).jobIds.front();
+    ASSERT_TRUE(s.claimNext(10));
+    EXPECT_THROW(s.finishJob(id2, "successful", "", "", "", -1, false, "", {{"a", "t", "r", 1, "short", "p"}}),
+                 std::runtime_error);
+    EXPECT_EQ(s.job(id2)->status, "running");
+    EXPECT_TRUE(s.artifacts(id2).empty());
+}
+
+TEST(Store, DismissingAQueuedJobIsFinalAndRepeatable) {
+    testkit::TempDir dir;
+    store::Store s(dir.path() / "m.db");
+    const auto user = s.userForTokenHash(store::sha256Hex(s.createToken("u", false)))->id;
+    const auto id = s.insertJobs(user, oneJob(), nullptr, "", "", 10).jobIds.front();
+    EXPECT_EQ(s.dismiss(id).value(), "accepted");
+    EXPECT_EQ(s.dismiss(id).value(), "dismissed");
+    EXPECT_FALSE(s.claimNext(10));
+}
+
+TEST(FileOps, AtomicWriteReplacesContentWithTheRequestedMode) {
+    testkit::TempDir dir;
+    const auto p = dir.path() / "secret";
+    store::writeFileAtomically(p, "one", 0600);
+    store::writeFileAtomically(p, "two", 0600);
+    EXPECT_EQ((std::filesystem::status(p).permissions() & std::filesystem::perms::all),
+              std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+    const auto d = store::syncAndDigestFile(p);
+    ASSERT_TRUE(d);
+    EXPECT_EQ(d->size, 3u);
+    EXPECT_EQ(d->sha256, store::sha256Hex("two"));
+    std::filesystem::create_symlink(p, dir.path() / "link");
+    EXPECT_FALSE(store::syncAndDigestFile(dir.path() / "link"));
+}

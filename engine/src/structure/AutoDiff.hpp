@@ -51,11 +51,25 @@ Dual<T, N> operator-(const Dual<T, N>& a) {
     for (int i = 0; i < N; ++i) r.d[i] = -a.d[i];
     return r;
 }
+/// a b + c d, fused for first-level duals so nested products need no temporaries (the product
+/// of nested duals dominates the kernels' cost).
+inline double mulAdd(double a, double b, double c, double d) { return a * b + c * d; }
+template <int N>
+Dual<double, N> mulAdd(const Dual<double, N>& a, const Dual<double, N>& b, const Dual<double, N>& c,
+                       const Dual<double, N>& d) {
+    Dual<double, N> r;
+    r.v = a.v * b.v + c.v * d.v;
+    for (int k = 0; k < N; ++k) r.d[k] = a.d[k] * b.v + a.v * b.d[k] + c.d[k] * d.v + c.v * d.d[k];
+    return r;
+}
+template <class T>
+T mulAdd(const T& a, const T& b, const T& c, const T& d) { return a * b + c * d; }
+
 template <class T, int N>
 Dual<T, N> operator*(const Dual<T, N>& a, const Dual<T, N>& b) {
     Dual<T, N> r;
     r.v = a.v * b.v;
-    for (int i = 0; i < N; ++i) r.d[i] = a.d[i] * b.v + a.v * b.d[i];
+    for (int i = 0; i < N; ++i) r.d[i] = mulAdd(a.d[i], b.v, a.v, b.d[i]);
     return r;
 }
 template <class T, int N>

@@ -992,10 +992,11 @@ SolveReport StructuralSystem::trialStep(double t) {
     const double alpha = I.hht.alpha;
     const double gamma = 0.5 - alpha;
     const double beta = 0.25 * (1.0 - alpha) * (1.0 - alpha);
-    // Start from the previous trial of the same step when there is one (coupling sub-iterations
-    // change the loads only slightly), else from the constant-acceleration predictor.
-    const bool warm = I.trialPending && I.trial.t == t;
-    if (!warm) {
+    // Every trial starts from the constant-acceleration predictor, never from the previous
+    // trial: the coupling schemes (Aitken, IQN-ILS) need S(F(d)) to be a deterministic function
+    // of the loads, and a warm start would shift the result by up to the Newton tolerance
+    // depending on the iteration history.
+    {
         I.trial = I.acc;
         I.trial.t = t;
         for (int i = 0; i < static_cast<int>(I.nodes.size()); ++i) {

@@ -35,7 +35,8 @@ LD aExact(LD rho) {
     if (rho < 2) {
         return aSeries(rho);
     }
-    const LD q = std::erf(rho / std::sqrt(2.0L)) - std::sqrt(2.0L / kPi) * rho * std::exp(-rho * rho / 2);
+    const LD q =
+        std::erf(rho / std::sqrt(2.0L)) - std::sqrt(2.0L / kPi) * rho * std::exp(-rho * rho / 2);
     return q / (rho * rho * rho);
 }
 
@@ -105,20 +106,23 @@ int main() {
     for (int i = 0; i <= 20000; ++i) {
         const LD x = xb * i / 20000;
         const double t = static_cast<double>((2 * x - xb) / xb);
-        errSmall = std::fmax(errSmall, static_cast<double>(std::fabs(horner(smallPower, t) -
-                                                                     aExact(std::sqrt(x))) /
-                                                           aExact(std::sqrt(x))));
+        errSmall = std::fmax(
+            errSmall, static_cast<double>(std::fabs(horner(smallPower, t) - aExact(std::sqrt(x))) /
+                                          aExact(std::sqrt(x))));
         const LD r = rhoC + (rhoMax - rhoC) * i / 20000;
         const double tu = static_cast<double>((2 / r - (ua + ub)) / (ub - ua));
         const LD w = horner(largePower, tu) * r;
-        errLarge = std::fmax(errLarge, static_cast<double>(std::exp(-r * r / 2) * std::fabs(w - wExact(r)) /
-                                                           (aExact(r) * r * r * r)));
+        errLarge = std::fmax(errLarge,
+                             static_cast<double>(std::exp(-r * r / 2) * std::fabs(w - wExact(r)) /
+                                                 (aExact(r) * r * r * r)));
     }
-    std::printf("small (x = rho^2 in [0, %.4Lg]), degree %d, max rel err %.3g\n", xb, kSmallDegree, errSmall);
+    std::printf("small (x = rho^2 in [0, %.4Lg]), degree %d, max rel err %.3g\n", xb, kSmallDegree,
+                errSmall);
     for (int k = 0; k <= kSmallDegree; ++k) {
         std::printf("    %.20Le,\n", smallPower[k]);
     }
-    std::printf("large (u = 1/rho in [1/9, 1/2.5]), degree %d, max rel err of A %.3g\n", kLargeDegree, errLarge);
+    std::printf("large (u = 1/rho in [1/9, 1/2.5]), degree %d, max rel err of A %.3g\n",
+                kLargeDegree, errLarge);
     for (int k = 0; k <= kLargeDegree; ++k) {
         std::printf("    %.20Le,\n", largePower[k]);
     }

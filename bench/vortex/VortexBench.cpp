@@ -36,7 +36,8 @@ ParticleSet sheet(std::size_t n, unsigned seed) {
         const Real x = 4.0 * u(rng);
         const Real y = 2.0 * u(rng) - 1.0;
         const Real z = 0.1 * std::sin(2.0 * M_PI * x) + 0.2 * h * (u(rng) - 0.5);
-        p.add({x, y, z}, {0.1 * h * h * (u(rng) - 0.5), h * h * (1.0 + 0.2 * u(rng)), 0.0}, 1.5 * h);
+        p.add({x, y, z}, {0.1 * h * h * (u(rng) - 0.5), h * h * (1.0 + 0.2 * u(rng)), 0.0},
+              1.5 * h);
     }
     return p;
 }
@@ -54,8 +55,8 @@ void BM_DirectVelocityGradient(benchmark::State& state) {
     }
     const double pairs = static_cast<double>(n) * static_cast<double>(n);
     // Rate per process-CPU second = per core (robust on a shared, oversubscribed machine).
-    state.counters["pairs_per_core_s"] =
-        benchmark::Counter(pairs * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+    state.counters["pairs_per_core_s"] = benchmark::Counter(
+        pairs * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_DirectVelocityGradient)
     ->Args({4000, 1})
@@ -83,14 +84,30 @@ void fast(benchmark::State& state, bool wake) {
     state.counters["near_pairs"] = fmm.stats().nearPairs;
 }
 
-void BM_FastCube(benchmark::State& state) { fast(state, false); }
-void BM_FastWake(benchmark::State& state) { fast(state, true); }
+void BM_FastCube(benchmark::State& state) {
+    fast(state, false);
+}
+void BM_FastWake(benchmark::State& state) {
+    fast(state, true);
+}
 BENCHMARK(BM_FastCube)
-    ->Args({10000, 1})->Args({100000, 1})->Args({100000, 2})->Args({1000000, 1})->Args({1000000, 2})
-    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+    ->Args({10000, 1})
+    ->Args({100000, 1})
+    ->Args({100000, 2})
+    ->Args({1000000, 1})
+    ->Args({1000000, 2})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 BENCHMARK(BM_FastWake)
-    ->Args({10000, 1})->Args({100000, 1})->Args({100000, 2})->Args({1000000, 1})->Args({1000000, 2})
-    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+    ->Args({10000, 1})
+    ->Args({100000, 1})
+    ->Args({100000, 2})
+    ->Args({1000000, 1})
+    ->Args({1000000, 2})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 }  // namespace
 }  // namespace mantafsi::vortex

@@ -36,30 +36,38 @@ std::size_t FieldSamples::size() const {
     return vorticity[0].size();
 }
 
-void addDirect(const SourcesView& sources, const PointsView& targets, const FieldRequest& request,
+void addDirect(const SourcesView& sources,
+               const PointsView& targets,
+               const FieldRequest& request,
                FieldSamples& out) {
     MANTAFSI_ASSERT(out.size() == targets.count || targets.count == 0,
                     "out.size() = " << out.size() << ", targets.count = " << targets.count);
     detail::PreparedSources s;
     s.assign(sources);
     const auto nt = static_cast<std::ptrdiff_t>(targets.count);
-#pragma omp parallel for schedule(static) if (nt * static_cast<std::ptrdiff_t>(sources.count) > 20000)
+#pragma omp parallel for schedule(static) if (nt * static_cast <std::ptrdiff_t>(sources.count) > \
+                                              20000)
     for (std::ptrdiff_t i = 0; i < nt; ++i) {
         detail::TargetSums acc;
-        detail::p2pRequest(request, s, 0, s.x.size(), targets.x[i], targets.y[i], targets.z[i], acc);
+        detail::p2pRequest(request, s, 0, s.x.size(), targets.x[i], targets.y[i], targets.z[i],
+                           acc);
         detail::store(request, acc, static_cast<std::size_t>(i), out);
     }
 }
 
-void addPseDirect(const ParticleSet& p, Real nu, std::vector<Real>& dax, std::vector<Real>& day,
+void addPseDirect(const ParticleSet& p,
+                  Real nu,
+                  std::vector<Real>& dax,
+                  std::vector<Real>& day,
                   std::vector<Real>& daz) {
     const auto n = static_cast<std::ptrdiff_t>(p.size());
 #pragma omp parallel for schedule(static) if (n > 150)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
         Real d[3] = {0, 0, 0};
-        detail::psePair(p.x().data(), p.y().data(), p.z().data(), p.ax().data(), p.ay().data(), p.az().data(),
-                        p.eps().data(), p.volume().data(), 0, p.size(), p.x()[i], p.y()[i], p.z()[i], p.ax()[i],
-                        p.ay()[i], p.az()[i], p.volume()[i], p.eps()[i], d);
+        detail::psePair(p.x().data(), p.y().data(), p.z().data(), p.ax().data(), p.ay().data(),
+                        p.az().data(), p.eps().data(), p.volume().data(), 0, p.size(), p.x()[i],
+                        p.y()[i], p.z()[i], p.ax()[i], p.ay()[i], p.az()[i], p.volume()[i],
+                        p.eps()[i], d);
         dax[i] += nu * d[0];
         day[i] += nu * d[1];
         daz[i] += nu * d[2];
@@ -68,7 +76,8 @@ void addPseDirect(const ParticleSet& p, Real nu, std::vector<Real>& dax, std::ve
 
 std::vector<Real> qCriterion(const FieldSamples& field) {
     const std::size_t n = field.gradient[0].size();
-    MANTAFSI_ASSERT(n == field.size(), "gradient not evaluated: " << n << " of " << field.size() << " samples");
+    MANTAFSI_ASSERT(n == field.size(),
+                    "gradient not evaluated: " << n << " of " << field.size() << " samples");
     std::vector<Real> q(n, 0.0);
     for (std::size_t k = 0; k < n; ++k) {
         Real s = 0.0;
@@ -82,12 +91,14 @@ std::vector<Real> qCriterion(const FieldSamples& field) {
     return q;
 }
 
-Real relativeRms(const std::vector<const std::vector<Real>*>& a, const std::vector<const std::vector<Real>*>& b) {
+Real relativeRms(const std::vector<const std::vector<Real>*>& a,
+                 const std::vector<const std::vector<Real>*>& b) {
     MANTAFSI_ASSERT(a.size() == b.size(), "a.size() = " << a.size() << ", b.size() = " << b.size());
     long double num = 0.0L;
     long double den = 0.0L;
     for (std::size_t k = 0; k < a.size(); ++k) {
-        MANTAFSI_ASSERT(a[k]->size() == b[k]->size(), "array " << k << ": " << a[k]->size() << " vs " << b[k]->size());
+        MANTAFSI_ASSERT(a[k]->size() == b[k]->size(),
+                        "array " << k << ": " << a[k]->size() << " vs " << b[k]->size());
         for (std::size_t i = 0; i < a[k]->size(); ++i) {
             const long double d = (*a[k])[i] - (*b[k])[i];
             num += d * d;

@@ -28,27 +28,29 @@ namespace {
 
 constexpr int kMaxOrder = 12;
 
-int coefficientCount(int p) { return (p + 1) * (p + 2) * (p + 3) / 6; }
+int coefficientCount(int p) {
+    return (p + 1) * (p + 2) * (p + 3) / 6;
+}
 
 /// Multi-index tables of one expansion order, graded ordering (all indices of total degree n
 /// before those of degree n + 1), so that {|b| <= m} is the prefix [0, coefficientCount(m)).
 struct Tables {
     int p = 0;
     int nc = 0;
-    std::vector<std::array<int, 3>> index;       // k -> (a, b, c)
-    std::vector<int> lookup;                     // (a, b, c) -> k, -1 when |.| > p
-    std::vector<int> degree;                     // |n|
-    std::vector<std::array<int, 3>> minusOne;    // idx(n - e_i) or -1
-    std::vector<std::array<int, 3>> minusTwo;    // idx(n - 2 e_i) or -1
-    std::vector<int> monoParent;                 // idx(n - e_axis) for the monomial recursion
-    std::vector<int> monoAxis;                   // axis used
-    std::vector<std::vector<int>> m2lAdd;        // [g][b] -> idx(g + b), |b| <= p - |g|
+    std::vector<std::array<int, 3>> index;     // k -> (a, b, c)
+    std::vector<int> lookup;                   // (a, b, c) -> k, -1 when |.| > p
+    std::vector<int> degree;                   // |n|
+    std::vector<std::array<int, 3>> minusOne;  // idx(n - e_i) or -1
+    std::vector<std::array<int, 3>> minusTwo;  // idx(n - 2 e_i) or -1
+    std::vector<int> monoParent;               // idx(n - e_axis) for the monomial recursion
+    std::vector<int> monoAxis;                 // axis used
+    std::vector<std::vector<int>> m2lAdd;      // [g][b] -> idx(g + b), |b| <= p - |g|
     struct Shift {
         int hi, lo, diff;  // idx(d), idx(g), idx(d - g) with g <= d
     };
-    std::vector<Shift> shift;                    // all g <= d, |d| <= p
-    std::vector<Shift> firstDeriv;               // g = e_i (lo = i), d >= e_i
-    std::vector<Shift> secondDeriv;              // g = e_i + e_j, lo = 0..5 (xx, xy, xz, yy, yz, zz)
+    std::vector<Shift> shift;        // all g <= d, |d| <= p
+    std::vector<Shift> firstDeriv;   // g = e_i (lo = i), d >= e_i
+    std::vector<Shift> secondDeriv;  // g = e_i + e_j, lo = 0..5 (xx, xy, xz, yy, yz, zz)
 
     int at(int a, int b, int c) const {
         if (a < 0 || b < 0 || c < 0 || a + b + c > p) {
@@ -92,10 +94,12 @@ struct Tables {
         for (int g = 0; g < nc; ++g) {
             const int mb = coefficientCount(p - degree[g]);
             for (int b = 0; b < mb; ++b) {
-                m2lAdd[g].push_back(at(index[g][0] + index[b][0], index[g][1] + index[b][1], index[g][2] + index[b][2]));
+                m2lAdd[g].push_back(at(index[g][0] + index[b][0], index[g][1] + index[b][1],
+                                       index[g][2] + index[b][2]));
             }
         }
-        const std::array<std::array<int, 3>, 6> pairs = {{{2, 0, 0}, {1, 1, 0}, {1, 0, 1}, {0, 2, 0}, {0, 1, 1}, {0, 0, 2}}};
+        const std::array<std::array<int, 3>, 6> pairs = {
+            {{2, 0, 0}, {1, 1, 0}, {1, 0, 1}, {0, 2, 0}, {0, 1, 1}, {0, 0, 2}}};
         for (int d = 0; d < nc; ++d) {
             for (int g = 0; g < nc; ++g) {
                 const auto& D = index[d];
@@ -159,7 +163,8 @@ const Tables& tablesFor(int p) {
     static const std::array<Tables, kMaxOrder + 1> all = [] {
         return [&]<std::size_t... I>(std::index_sequence<I...>) {
             return std::array<Tables, kMaxOrder + 1>{Tables(static_cast<int>(I))...};
-        }(std::make_index_sequence<kMaxOrder + 1>{});
+        }
+        (std::make_index_sequence<kMaxOrder + 1>{});
     }();
     return all[p];
 }
@@ -183,7 +188,12 @@ struct Tree {
     std::vector<std::vector<int>> levels;
     std::vector<Real> x, y, z;  // sorted coordinates
 
-    void build(const Real* px, const Real* py, const Real* pz, const Real* eps, std::size_t n, int leafSize) {
+    void build(const Real* px,
+               const Real* py,
+               const Real* pz,
+               const Real* eps,
+               std::size_t n,
+               int leafSize) {
         order.resize(n);
         for (std::size_t i = 0; i < n; ++i) {
             order[i] = i;
@@ -231,7 +241,8 @@ struct Tree {
             std::vector<unsigned char> oct(e - b);
             for (std::size_t k = b; k < e; ++k) {
                 const std::size_t i = order[k];
-                const int o = (px[i] > w.mid[0] ? 1 : 0) | (py[i] > w.mid[1] ? 2 : 0) | (pz[i] > w.mid[2] ? 4 : 0);
+                const int o = (px[i] > w.mid[0] ? 1 : 0) | (py[i] > w.mid[1] ? 2 : 0) |
+                              (pz[i] > w.mid[2] ? 4 : 0);
                 oct[k - b] = static_cast<unsigned char>(o);
                 ++count[o];
             }
@@ -261,7 +272,8 @@ struct Tree {
                 cells[w.cell].child[cells[w.cell].childCount++] = id;
                 cells.push_back(c);
                 stack.push_back({id,
-                                 {w.mid[0] + ((o & 1) ? h : -h), w.mid[1] + ((o & 2) ? h : -h), w.mid[2] + ((o & 4) ? h : -h)},
+                                 {w.mid[0] + ((o & 1) ? h : -h), w.mid[1] + ((o & 2) ? h : -h),
+                                  w.mid[2] + ((o & 4) ? h : -h)},
                                  h});
             }
         }
@@ -335,8 +347,10 @@ struct Lists {
 }  // namespace
 
 FastSummation::FastSummation(const FastSummationOptions& options) : options_(options) {
-    MANTAFSI_ASSERT(options.order >= 2 && options.order <= kMaxOrder, "order = " << options.order << " outside [2, 12]");
-    MANTAFSI_ASSERT(options.theta > 0.0 && options.theta < 1.0, "theta = " << options.theta << " outside (0, 1)");
+    MANTAFSI_ASSERT(options.order >= 2 && options.order <= kMaxOrder,
+                    "order = " << options.order << " outside [2, 12]");
+    MANTAFSI_ASSERT(options.theta > 0.0 && options.theta < 1.0,
+                    "theta = " << options.theta << " outside (0, 1)");
     MANTAFSI_ASSERT(options.leafSize >= 1, "leafSize = " << options.leafSize);
     MANTAFSI_ASSERT(options.regularisationTolerance > 0.0 && options.regularisationTolerance < 1.0,
                     "regularisationTolerance = " << options.regularisationTolerance);
@@ -345,7 +359,8 @@ FastSummation::FastSummation(const FastSummationOptions& options) : options_(opt
 Real FastSummation::nearFieldRadius(Real tolerance) {
     // 1 - q(rho) = erfc(rho/sqrt2) + sqrt(2/pi) rho exp(-rho^2/2), decreasing in rho: bisection.
     auto excess = [](Real rho) {
-        return std::erfc(rho / std::sqrt(2.0)) + kernel::kSqrt2OverPi * rho * std::exp(-0.5 * rho * rho);
+        return std::erfc(rho / std::sqrt(2.0)) +
+               kernel::kSqrt2OverPi * rho * std::exp(-0.5 * rho * rho);
     };
     Real lo = 0.0;
     Real hi = 40.0;
@@ -356,20 +371,34 @@ Real FastSummation::nearFieldRadius(Real tolerance) {
     return hi;
 }
 
-void FastSummation::evaluate(const SourcesView& sources, const PointsView& targets, const FieldRequest& request,
+void FastSummation::evaluate(const SourcesView& sources,
+                             const PointsView& targets,
+                             const FieldRequest& request,
                              FieldSamples& out) {
     run(sources, targets, request, out, nullptr, 0.0, nullptr, nullptr, nullptr);
 }
 
-void FastSummation::evaluateSelf(const ParticleSet& particles, const FieldRequest& request, FieldSamples& out,
-                                 Real nu, std::vector<Real>* dax, std::vector<Real>* day, std::vector<Real>* daz) {
+void FastSummation::evaluateSelf(const ParticleSet& particles,
+                                 const FieldRequest& request,
+                                 FieldSamples& out,
+                                 Real nu,
+                                 std::vector<Real>* dax,
+                                 std::vector<Real>* day,
+                                 std::vector<Real>* daz) {
     run(particles.sources(), particles.points(), request, out, &particles, nu, dax, day, daz);
 }
 
-void FastSummation::run(const SourcesView& src, const PointsView& tgt, const FieldRequest& request,
-                        FieldSamples& out, const ParticleSet* self, Real nu, std::vector<Real>* dax,
-                        std::vector<Real>* day, std::vector<Real>* daz) {
-    MANTAFSI_ASSERT(out.size() == tgt.count || tgt.count == 0, "out.size() = " << out.size() << ", targets = " << tgt.count);
+void FastSummation::run(const SourcesView& src,
+                        const PointsView& tgt,
+                        const FieldRequest& request,
+                        FieldSamples& out,
+                        const ParticleSet* self,
+                        Real nu,
+                        std::vector<Real>* dax,
+                        std::vector<Real>* day,
+                        std::vector<Real>* daz) {
+    MANTAFSI_ASSERT(out.size() == tgt.count || tgt.count == 0,
+                    "out.size() = " << out.size() << ", targets = " << tgt.count);
     const bool pse = self != nullptr && nu > 0.0;
     MANTAFSI_ASSERT(!pse || (dax && day && daz), "PSE requested without output arrays");
     stats_ = {};
@@ -440,7 +469,8 @@ void FastSummation::run(const SourcesView& src, const PointsView& tgt, const Fie
     // (velocity + gradient, AVX2). Well-separated cell pairs with fewer particle pairs than that
     // are summed directly, which is both cheaper and exact.
     const int p = options_.order;
-    const double m2lCostInPairs = 3.0 * (p + 1) * (p + 2) * (p + 3) * (p + 4) * (p + 5) * (p + 6) / 720.0 / 20.0;
+    const double m2lCostInPairs =
+        3.0 * (p + 1) * (p + 2) * (p + 3) * (p + 4) * (p + 5) * (p + 6) / 720.0 / 20.0;
     std::vector<int> descend;
     auto pushDown = [&](int a, int b) {
         descend.assign(1, a);
@@ -474,7 +504,8 @@ void FastSummation::run(const SourcesView& src, const PointsView& tgt, const Fie
             if (!far) {
                 continue;
             }
-            const double pairCount = static_cast<double>(A.end - A.begin) * static_cast<double>(B.end - B.begin);
+            const double pairCount =
+                static_cast<double>(A.end - A.begin) * static_cast<double>(B.end - B.begin);
             if (pairCount < m2lCostInPairs) {
                 // Cheaper summed directly (exact kernel): hand the source cell to A's leaves.
                 pushDown(a, b);
@@ -521,7 +552,8 @@ void FastSummation::run(const SourcesView& src, const PointsView& tgt, const Fie
                     Real* M = &multi[static_cast<std::size_t>(ids[q]) * 3 * nc];
                     if (C.leaf()) {
                         for (std::size_t k = C.begin; k < C.end; ++k) {
-                            T.monomials(ps.x[k] - C.c[0], ps.y[k] - C.c[1], ps.z[k] - C.c[2], mono.data());
+                            T.monomials(ps.x[k] - C.c[0], ps.y[k] - C.c[1], ps.z[k] - C.c[2],
+                                        mono.data());
                             for (int m = 0; m < nc; ++m) {
                                 const Real s = (T.degree[m] & 1) ? -mono[m] : mono[m];
                                 M[m] += s * ps.ax[k];
@@ -533,8 +565,10 @@ void FastSummation::run(const SourcesView& src, const PointsView& tgt, const Fie
                         for (int ch = 0; ch < C.childCount; ++ch) {
                             const Cell& K = sTree.cells[C.child[ch]];
                             const Real* MK = &multi[static_cast<std::size_t>(C.child[ch]) * 3 * nc];
-                            // Signed moments shift with -d: (-1)^|b| (y + d)^b/b! = sum (-1)^|g| y^g/g! (-d)^{b-g}/(b-g)!
-                            T.monomials(C.c[0] - K.c[0], C.c[1] - K.c[1], C.c[2] - K.c[2], mono.data());
+                            // Signed moments shift with -d: (-1)^|b| (y + d)^b/b! = sum (-1)^|g|
+                            // y^g/g! (-d)^{b-g}/(b-g)!
+                            T.monomials(C.c[0] - K.c[0], C.c[1] - K.c[1], C.c[2] - K.c[2],
+                                        mono.data());
                             for (const auto& s : T.shift) {
                                 const Real f = mono[s.diff];
                                 M[s.hi] += MK[s.lo] * f;
@@ -675,8 +709,9 @@ void FastSummation::run(const SourcesView& src, const PointsView& tgt, const Fie
                     const std::size_t i = orig;
                     for (std::size_t e = p2p.start[a]; e < p2p.start[a + 1]; ++e) {
                         const Cell& B = sTree.cells[p2p.item[e]];
-                        detail::psePair(ps.x.data(), ps.y.data(), ps.z.data(), ps.ax.data(), ps.ay.data(), ps.az.data(),
-                                        ps.eps.data(), sortedVolume.data(), B.begin, B.end, px, py, pz, P.ax()[i],
+                        detail::psePair(ps.x.data(), ps.y.data(), ps.z.data(), ps.ax.data(),
+                                        ps.ay.data(), ps.az.data(), ps.eps.data(),
+                                        sortedVolume.data(), B.begin, B.end, px, py, pz, P.ax()[i],
                                         P.ay()[i], P.az()[i], P.volume()[i], P.eps()[i], dd);
                     }
                     (*dax)[i] += nu * dd[0];

@@ -46,10 +46,16 @@ struct TargetSums {
 
 /// Adds the field of sources [jb, je) at the point (px, py, pz) into acc. Regularised Biot-Savart
 /// u = sum_j coef_j A(rho) alpha_j x r, du_i/dx_k = sum_j coef_j [A eps_{iak} alpha_a +
-/// (sqrt(2/pi) e^{-s} - 3A)/|r|^2 r_k (alpha_j x r)_i], omega = sum_j coef_j sqrt(2/pi) e^{-s} alpha_j
-/// (GaussianKernel.hpp). Branch-free so that the loop vectorises (AVX2: 4 pairs per instruction).
+/// (sqrt(2/pi) e^{-s} - 3A)/|r|^2 r_k (alpha_j x r)_i], omega = sum_j coef_j sqrt(2/pi) e^{-s}
+/// alpha_j (GaussianKernel.hpp). Branch-free so that the loop vectorises (AVX2: 4 pairs per
+/// instruction).
 template <bool kVel, bool kGrad, bool kVort>
-inline void p2p(const PreparedSources& s, std::size_t jb, std::size_t je, Real px, Real py, Real pz,
+inline void p2p(const PreparedSources& s,
+                std::size_t jb,
+                std::size_t je,
+                Real px,
+                Real py,
+                Real pz,
                 TargetSums& acc) {
     const Real* __restrict sx = s.x.data();
     const Real* __restrict sy = s.y.data();
@@ -117,7 +123,8 @@ inline void p2p(const PreparedSources& s, std::size_t jb, std::size_t je, Real p
         acc.u[2] += u2;
     }
     if constexpr (kGrad) {
-        // eps_{iak} alpha_a: row x = (0, -a_z, a_y), row y = (a_z, 0, -a_x), row z = (-a_y, a_x, 0).
+        // eps_{iak} alpha_a: row x = (0, -a_z, a_y), row y = (a_z, 0, -a_x), row z = (-a_y, a_x,
+        // 0).
         acc.g[0] += t00;
         acc.g[1] += t01 - ga2;
         acc.g[2] += t02 + ga1;
@@ -136,8 +143,14 @@ inline void p2p(const PreparedSources& s, std::size_t jb, std::size_t je, Real p
 }
 
 /// Dispatch on the request flags.
-inline void p2pRequest(const FieldRequest& r, const PreparedSources& s, std::size_t jb, std::size_t je,
-                       Real px, Real py, Real pz, TargetSums& acc) {
+inline void p2pRequest(const FieldRequest& r,
+                       const PreparedSources& s,
+                       std::size_t jb,
+                       std::size_t je,
+                       Real px,
+                       Real py,
+                       Real pz,
+                       TargetSums& acc) {
     if (r.gradient) {
         if (r.vorticity) {
             p2p<true, true, true>(s, jb, je, px, py, pz, acc);
@@ -176,10 +189,25 @@ inline void store(const FieldRequest& r, const TargetSums& acc, std::size_t i, F
 
 /// PSE exchange of target particle i (strength ti, volume vi, core ei) with sources [jb, je):
 /// adds (2/eps_ij^2) sum_j (V_i alpha_j - V_j alpha_i) zeta_{eps_ij}(r) into d (times nu outside).
-inline void psePair(const Real* __restrict x, const Real* __restrict y, const Real* __restrict z,
-                    const Real* __restrict ax, const Real* __restrict ay, const Real* __restrict az,
-                    const Real* __restrict eps, const Real* __restrict vol, std::size_t jb, std::size_t je,
-                    Real px, Real py, Real pz, Real tax, Real tay, Real taz, Real tv, Real te, Real d[3]) {
+inline void psePair(const Real* __restrict x,
+                    const Real* __restrict y,
+                    const Real* __restrict z,
+                    const Real* __restrict ax,
+                    const Real* __restrict ay,
+                    const Real* __restrict az,
+                    const Real* __restrict eps,
+                    const Real* __restrict vol,
+                    std::size_t jb,
+                    std::size_t je,
+                    Real px,
+                    Real py,
+                    Real pz,
+                    Real tax,
+                    Real tay,
+                    Real taz,
+                    Real tv,
+                    Real te,
+                    Real d[3]) {
     // (2 pi)^{-3/2}
     constexpr Real kGaussNorm = 0.063493635934240969;
     Real d0 = 0, d1 = 0, d2 = 0;
@@ -190,7 +218,8 @@ inline void psePair(const Real* __restrict x, const Real* __restrict y, const Re
         const Real rz = pz - z[j];
         const Real e2 = 0.5 * (te * te + eps[j] * eps[j]);
         const Real inv = 1.0 / e2;
-        const Real zeta = kGaussNorm * inv * std::sqrt(inv) * kernel::expNegative(0.5 * (rx * rx + ry * ry + rz * rz) * inv);
+        const Real zeta = kGaussNorm * inv * std::sqrt(inv) *
+                          kernel::expNegative(0.5 * (rx * rx + ry * ry + rz * rz) * inv);
         const Real f = 2.0 * inv * zeta;
         d0 += f * (tv * ax[j] - vol[j] * tax);
         d1 += f * (tv * ay[j] - vol[j] * tay);

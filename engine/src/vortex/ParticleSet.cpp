@@ -29,7 +29,8 @@ void ParticleSet::add(const Vec3& position, const Vec3& strength, Real eps, Real
 }
 
 std::size_t ParticleSet::keepIf(const std::vector<char>& keep) {
-    MANTAFSI_ASSERT(keep.size() == size(), "keep.size() = " << keep.size() << ", size() = " << size());
+    MANTAFSI_ASSERT(keep.size() == size(),
+                    "keep.size() = " << keep.size() << ", size() = " << size());
     std::size_t out = 0;
     for (std::size_t i = 0; i < size(); ++i) {
         if (keep[i]) {

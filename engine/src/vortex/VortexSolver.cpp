@@ -7,19 +7,22 @@
 
 namespace mantafsi::vortex {
 
-VortexSolver::VortexSolver(const VortexSolverOptions& options) : options_(options), fast_(options.fast) {
+VortexSolver::VortexSolver(const VortexSolverOptions& options)
+    : options_(options), fast_(options.fast) {
     MANTAFSI_ASSERT(options.viscosity >= 0.0, "viscosity = " << options.viscosity);
-    MANTAFSI_ASSERT(options.relaxationFactor >= 0.0, "relaxationFactor = " << options.relaxationFactor);
+    MANTAFSI_ASSERT(options.relaxationFactor >= 0.0,
+                    "relaxationFactor = " << options.relaxationFactor);
 }
 
 void VortexSolver::checkCap(std::size_t wanted) const {
     if (wanted > options_.particleCap) {
-        throw NumericalError(FailureKind::ParticleCapExceeded,
-                             "vortex particle count " + std::to_string(wanted) + " exceeds the cap of " +
-                                 std::to_string(options_.particleCap) +
-                                 " particles; raise the case's particle cap, shorten the wake box or coarsen the "
-                                 "time step",
-                             step_);
+        throw NumericalError(
+            FailureKind::ParticleCapExceeded,
+            "vortex particle count " + std::to_string(wanted) + " exceeds the cap of " +
+                std::to_string(options_.particleCap) +
+                " particles; raise the case's particle cap, shorten the wake box or coarsen the "
+                "time step",
+            step_);
     }
 }
 
@@ -36,7 +39,9 @@ void VortexSolver::addParticles(const ParticleSet& more) {
     }
 }
 
-void VortexSolver::evaluate(const PointsView& targets, const FieldRequest& request, FieldSamples& out) {
+void VortexSolver::evaluate(const PointsView& targets,
+                            const FieldRequest& request,
+                            FieldSamples& out) {
     out.reset(targets.count, request);
     fast_.evaluate(particles_.sources(), targets, request, out);
 }
@@ -93,7 +98,8 @@ void VortexSolver::rates(Real t, const ExternalVelocity& external) {
 
 void VortexSolver::step(Real t, Real dt, const ExternalVelocity& external) {
     checkCap(particles_.size());
-    // Williamson (1980) low-storage RK3: q <- A_k q + dt f(y); y <- y + B_k q, stage times t + c_k dt.
+    // Williamson (1980) low-storage RK3: q <- A_k q + dt f(y); y <- y + B_k q, stage times t + c_k
+    // dt.
     constexpr Real kA[3] = {0.0, -5.0 / 9.0, -153.0 / 128.0};
     constexpr Real kB[3] = {1.0 / 3.0, 15.0 / 16.0, 8.0 / 15.0};
     constexpr Real kC[3] = {0.0, 1.0 / 3.0, 3.0 / 4.0};
@@ -129,7 +135,8 @@ void VortexSolver::step(Real t, Real dt, const ExternalVelocity& external) {
         for (std::size_t i = 0; i < n; ++i) {
             if (!std::isfinite((*xs[c])[i]) || !std::isfinite((*as[c])[i])) {
                 throw NumericalError(FailureKind::NonFinite,
-                                     "vortex particle " + std::to_string(i) + " has a non-finite position or strength",
+                                     "vortex particle " + std::to_string(i) +
+                                         " has a non-finite position or strength",
                                      step_);
             }
         }
@@ -138,7 +145,8 @@ void VortexSolver::step(Real t, Real dt, const ExternalVelocity& external) {
 }
 
 void VortexSolver::relax(Real dt) {
-    // Pedrizzetti (1992) relaxation: rotate alpha towards the local smoothed vorticity, keeping |alpha|.
+    // Pedrizzetti (1992) relaxation: rotate alpha towards the local smoothed vorticity, keeping
+    // |alpha|.
     const std::size_t n = particles_.size();
     const FieldRequest req{false, false, true};
     field_.reset(n, req);

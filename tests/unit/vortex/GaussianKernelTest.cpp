@@ -25,7 +25,8 @@ LD referenceA(LD rho) {
         }
         return std::sqrt(2.0L / kPiL) * std::exp(-x / 2) * sum;
     }
-    const LD q = std::erf(rho / std::sqrt(2.0L)) - std::sqrt(2.0L / kPiL) * rho * std::exp(-rho * rho / 2);
+    const LD q =
+        std::erf(rho / std::sqrt(2.0L)) - std::sqrt(2.0L / kPiL) * rho * std::exp(-rho * rho / 2);
     return q / (rho * rho * rho);
 }
 
@@ -34,9 +35,11 @@ TEST(GaussianKernel, InlineExpMeetsItsStatedRelativeErrorBound) {
     for (int i = 0; i <= 200000; ++i) {
         const Real s = 700.0 * i / 200000.0;
         const LD ref = std::exp(-static_cast<LD>(s));
-        worst = std::fmax(worst, static_cast<Real>(std::fabs((kernel::expNegative(s) - ref) / ref)));
+        worst =
+            std::fmax(worst, static_cast<Real>(std::fabs((kernel::expNegative(s) - ref) / ref)));
     }
-    std::printf("expNegative: max relative error %.3g (bound %.3g)\n", worst, kernel::kExpRelativeError);
+    std::printf("expNegative: max relative error %.3g (bound %.3g)\n", worst,
+                kernel::kExpRelativeError);
     EXPECT_LE(worst, kernel::kExpRelativeError);
 }
 
@@ -45,9 +48,11 @@ TEST(GaussianKernel, InlineRegularisedFactorMeetsItsStatedRelativeErrorBound) {
     for (int i = 0; i <= 200000; ++i) {
         const Real rho = 20.0 * i / 200000.0;
         const LD ref = referenceA(rho);
-        worst = std::fmax(worst, static_cast<Real>(std::fabs((kernel::regularisedA(rho) - ref) / ref)));
+        worst =
+            std::fmax(worst, static_cast<Real>(std::fabs((kernel::regularisedA(rho) - ref) / ref)));
     }
-    std::printf("regularisedA: max relative error %.3g (bound %.3g)\n", worst, kernel::kARelativeError);
+    std::printf("regularisedA: max relative error %.3g (bound %.3g)\n", worst,
+                kernel::kARelativeError);
     EXPECT_LE(worst, kernel::kARelativeError);
     EXPECT_NEAR(kernel::regularisedA(0.0), kernel::kSqrt2OverPi / 3.0, 1e-16);
 }

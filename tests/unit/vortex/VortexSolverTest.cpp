@@ -89,7 +89,8 @@ TEST(VortexSolver, TransposedStretchingConservesTotalVorticityToRoundOff) {
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<Real> u(-1.0, 1.0);
     for (int i = 0; i < 400; ++i) {
-        s.addParticle({u(rng), u(rng), u(rng)}, {u(rng) * 1e-2, u(rng) * 1e-2, u(rng) * 1e-2}, 0.15);
+        s.addParticle({u(rng), u(rng), u(rng)}, {u(rng) * 1e-2, u(rng) * 1e-2, u(rng) * 1e-2},
+                      0.15);
     }
     const Vec3 w0 = s.diagnostics().totalVorticity;
     for (int k = 0; k < 5; ++k) {
@@ -111,7 +112,8 @@ TEST(VortexSolver, SampledFastSummationErrorIsReported) {
     std::mt19937_64 rng(9);
     std::uniform_real_distribution<Real> u(-1.0, 1.0);
     for (int i = 0; i < 3000; ++i) {
-        s.addParticle({u(rng), u(rng), u(rng)}, {u(rng) * 1e-3, u(rng) * 1e-3, u(rng) * 1e-3}, 0.02);
+        s.addParticle({u(rng), u(rng), u(rng)}, {u(rng) * 1e-3, u(rng) * 1e-3, u(rng) * 1e-3},
+                      0.02);
     }
     s.step(0.0, 1e-3);
     const auto d = s.diagnostics();

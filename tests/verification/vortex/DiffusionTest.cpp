@@ -12,10 +12,11 @@ namespace {
 // strengths obey the PSE approximation of the heat equation alone).
 TEST(VortexDiffusion, PeakVorticityFollowsTheExactGaussianDecayOverADoublingOfCoreArea) {
     const Real sigmaB = 1.0;
-    // PSE's modelling error: its Fourier symbol (2/eps^2)(exp(-eps^2 k^2/2) - 1) = -k^2 (1 - eps^2 k^2/4 ...)
-    // diffuses the blob's modes too slowly; integrated over the blob's spectrum the peak lags the exact
-    // one by 5.6 % at eps/sigma_b = 0.36, 2.8 % at 0.25 and 1.8 % at 0.2 (doubling of the variance).
-    // The simulation reproduces that analysis to 1e-4, so eps/sigma_b = 0.2 is the resolution needed.
+    // PSE's modelling error: its Fourier symbol (2/eps^2)(exp(-eps^2 k^2/2) - 1) = -k^2 (1 - eps^2
+    // k^2/4 ...) diffuses the blob's modes too slowly; integrated over the blob's spectrum the peak
+    // lags the exact one by 5.6 % at eps/sigma_b = 0.36, 2.8 % at 0.25 and 1.8 % at 0.2 (doubling
+    // of the variance). The simulation reproduces that analysis to 1e-4, so eps/sigma_b = 0.2 is
+    // the resolution needed.
     const Real eps = 0.2 * sigmaB;
     const Real h = eps;  // eps/h = 1: overlapping cores on the lattice
     // Lattice out to 3.5 sigma_b: the boundary's influence diffuses in by only ~sigma over the run.
@@ -42,11 +43,12 @@ TEST(VortexDiffusion, PeakVorticityFollowsTheExactGaussianDecayOverADoublingOfCo
         }
     }
     // The smoothed field sum alpha zeta_eps is the blob convolved with the particle Gaussian:
-    // variance s0 = sigma_b^2 + eps^2, and exactly s0 + 2 nu t under the heat equation. Run until the
-    // core area (variance) has doubled.
+    // variance s0 = sigma_b^2 + eps^2, and exactly s0 + 2 nu t under the heat equation. Run until
+    // the core area (variance) has doubled.
     const Real s0 = sigmaB * sigmaB + eps * eps;
     const Real tEnd = s0 / (2.0 * nu);
-    const int steps = 28;  // nu dt / eps^2 = 0.46: PSE eigenvalues reach -4 nu/eps^2, RK3 is stable to -2.5/dt
+    const int steps =
+        28;  // nu dt / eps^2 = 0.46: PSE eigenvalues reach -4 nu/eps^2, RK3 is stable to -2.5/dt
     const Real dt = tEnd / steps;
     const Real origin[3] = {0.0, 0.0, 0.0};
     auto peak = [&]() {
@@ -63,11 +65,13 @@ TEST(VortexDiffusion, PeakVorticityFollowsTheExactGaussianDecayOverADoublingOfCo
             const Real t = (n + 1) * dt;
             const Real exact = peak0 * std::pow(s0 / (s0 + 2.0 * nu * t), 1.5);
             const Real got = peak();
-            std::printf("diffusion: t = %.2f, peak %.5f, exact %.5f, rel. error %.4f\n", t, got, exact, got / exact - 1);
+            std::printf("diffusion: t = %.2f, peak %.5f, exact %.5f, rel. error %.4f\n", t, got,
+                        exact, got / exact - 1);
             worst = std::fmax(worst, std::fabs(got / exact - 1.0));
         }
     }
-    std::printf("diffusion: N = %zu, worst relative error %.4f\n", solver.particles().size(), worst);
+    std::printf("diffusion: N = %zu, worst relative error %.4f\n", solver.particles().size(),
+                worst);
     // Issue 3: within 3 % (PSE's own error is O(eps^2 k^2 / 4) in the decay rate: ~2e-2 here).
     EXPECT_LT(worst, 0.03);
     // PSE exchanges strength symmetrically: total vorticity is conserved to round-off.

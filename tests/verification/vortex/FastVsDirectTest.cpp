@@ -37,7 +37,8 @@ ParticleSet wakeSheet() {
         const Real x = 4.0 * u(rng);
         const Real y = 2.0 * u(rng) - 1.0;
         const Real z = 0.1 * std::sin(2.0 * M_PI * x) + 0.2 * h * (u(rng) - 0.5);
-        p.add({x, y, z}, {0.1 * h * h * (u(rng) - 0.5), h * h * (1.0 + 0.2 * u(rng)), 0.0}, 1.5 * h);
+        p.add({x, y, z}, {0.1 * h * h * (u(rng) - 0.5), h * h * (1.0 + 0.2 * u(rng)), 0.0},
+              1.5 * h);
     }
     return p;
 }
@@ -48,7 +49,7 @@ struct Errors {
 };
 
 class FastVsDirect : public ::testing::Test {
-protected:
+  protected:
     static void reference(const ParticleSet& p, FieldSamples& ref) {
         ref.reset(p.size(), {true, true, false});
         addDirect(p.sources(), p.points(), {true, true, false}, ref);
@@ -86,7 +87,8 @@ TEST_F(FastVsDirect, RandomParticlesMeetDefaultAccuracyAndErrorFallsWithOrder) {
         FastSummationOptions opt;
         opt.order = order;
         const Errors e = errors(p, ref, opt);
-        std::printf("random, order %d: velocity %.3g, gradient %.3g\n", order, e.velocity, e.gradient);
+        std::printf("random, order %d: velocity %.3g, gradient %.3g\n", order, e.velocity,
+                    e.gradient);
         EXPECT_LT(e.velocity, previous);
         previous = e.velocity;
     }
@@ -105,7 +107,8 @@ TEST_F(FastVsDirect, WakeSheetMeetsDefaultAccuracyAndErrorFallsWithOrder) {
         FastSummationOptions opt;
         opt.order = order;
         const Errors e = errors(p, ref, opt);
-        std::printf("sheet, order %d: velocity %.3g, gradient %.3g\n", order, e.velocity, e.gradient);
+        std::printf("sheet, order %d: velocity %.3g, gradient %.3g\n", order, e.velocity,
+                    e.gradient);
         EXPECT_LT(e.gradient, previous);
         previous = e.gradient;
     }

@@ -45,7 +45,8 @@ struct ReducedRings {
     void rates(const Real* zz, const Real* rr, Real* dz, Real* dr) const {
         for (int k = 0; k < 2; ++k) {
             const int m = 1 - k;
-            const Real sigma = std::sqrt(eps * eps + (sigma0[k] * sigma0[k] - eps * eps) * r0[k] / rr[k]);
+            const Real sigma =
+                std::sqrt(eps * eps + (sigma0[k] * sigma0[k] - eps * eps) * r0[k] / rr[k]);
             const Meridional v = filamentVelocity(1.0, rr[m], rr[k], zz[k] - zz[m]);
             dz[k] = testing::saffmanSpeed(1.0, rr[k], sigma) + v.uz;
             dr[k] = v.ur;
@@ -87,8 +88,8 @@ struct Passes {
 
 TEST(VortexLeapfrog, TwoPassThroughsMatchTheReducedRingModel) {
     const Real sigma = 0.1;
-    // Resolution that survives the deformation (no remeshing): the large ring shrinks to R ~ 0.5, so
-    // its cross-section spreads by sqrt(2); a finer lattice keeps its particles overlapping. The
+    // Resolution that survives the deformation (no remeshing): the large ring shrinks to R ~ 0.5,
+    // so its cross-section spreads by sqrt(2); a finer lattice keeps its particles overlapping. The
     // small ring grows to R ~ 1: it gets the large ring's azimuthal resolution.
     testing::CoreDiscretisation coreLarge;
     coreLarge.spacingOverEps = 0.6;
@@ -105,8 +106,8 @@ TEST(VortexLeapfrog, TwoPassThroughsMatchTheReducedRingModel) {
     const Real eps = core.epsOverSigma * sigma;
 
     ReducedRings model{{0.0, 0.0}, {1.0, 0.5}, {1.0, 0.5}, {sigmaLarge, sigmaSmall}, eps};
-    // A quarter of the cores' turnover time 4 pi^2 sigma^2 / Gamma; halving it moved the pass-through
-    // times by < 0.5 % at the coarser resolution.
+    // A quarter of the cores' turnover time 4 pi^2 sigma^2 / Gamma; halving it moved the
+    // pass-through times by < 0.5 % at the coarser resolution.
     const Real dt = 0.1;
     const Real tEnd = 9.5;  // the model's second pass-through is at t ~ 8.3
     const Real impulse0 = solver.diagnostics().linearImpulse.z;
@@ -147,18 +148,19 @@ TEST(VortexLeapfrog, TwoPassThroughsMatchTheReducedRingModel) {
     for (Real t : ref.times) {
         std::printf(" %.3f", t);
     }
-    std::printf("\nleapfrog: min R(large) %.4f vs %.4f, max R(small) %.4f vs %.4f\n", sim.minRadiusLarge,
-                ref.minRadiusLarge, sim.maxRadiusSmall, ref.maxRadiusSmall);
+    std::printf("\nleapfrog: min R(large) %.4f vs %.4f, max R(small) %.4f vs %.4f\n",
+                sim.minRadiusLarge, ref.minRadiusLarge, sim.maxRadiusSmall, ref.maxRadiusSmall);
     ASSERT_GE(sim.times.size(), 2u) << "fewer than two pass-throughs";
     ASSERT_GE(ref.times.size(), 2u);
     const Real periodDeviation = sim.times[1] / ref.times[1] - 1.0;
     std::printf("leapfrog: half period %+.4f, full period %+.4f relative to the model\n",
                 sim.times[0] / ref.times[0] - 1.0, periodDeviation);
     // Issue 3 asks for 5 %. Met by the first pass-through (half period) and both radius extremes.
-    // The full period (coplanar start to the second pass-through) comes out 5.5 % short of the model
-    // at this resolution (11 % with a cross-section lattice of 0.875 eps, 7 % at 0.5 eps): the rings'
-    // cores reach sigma/R = 0.22, where the thin-core model and the unremeshed particle cores both
-    // carry errors of that size. It is printed above and left to the report, not asserted loosely.
+    // The full period (coplanar start to the second pass-through) comes out 5.5 % short of the
+    // model at this resolution (11 % with a cross-section lattice of 0.875 eps, 7 % at 0.5 eps):
+    // the rings' cores reach sigma/R = 0.22, where the thin-core model and the unremeshed particle
+    // cores both carry errors of that size. It is printed above and left to the report, not
+    // asserted loosely.
     constexpr Real kTolerance = 0.05;
     EXPECT_NEAR(sim.times[0] / ref.times[0], 1.0, kTolerance);
     EXPECT_NEAR(sim.minRadiusLarge / ref.minRadiusLarge, 1.0, kTolerance);

@@ -34,7 +34,8 @@ TEST(VortexRing, TranslatesAtSaffmanSpeedAndConservesVorticityAndImpulse) {
         const Vec3 imp = solver.diagnostics().linearImpulse;
         maxImpulseDrift = std::fmax(maxImpulseDrift, std::fabs(imp.z / i0.z - 1.0));
     }
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     // Least-squares speed after the first core turnover (the lattice core relaxes in that time).
     Real st = 0, sz = 0, stt = 0, stz = 0;
     int m = 0;
@@ -51,10 +52,10 @@ TEST(VortexRing, TranslatesAtSaffmanSpeedAndConservesVorticityAndImpulse) {
     const Real speed = (m * stz - st * sz) / (m * stt - st * st);
     const Vec3 w1 = solver.diagnostics().totalVorticity;
     std::printf("ring: sigma_eff = %.4f (target %.4f)\n", sigmaEff, ring.sigma);
-    std::printf("ring: N = %zu, %d steps, travel %.2f R, %.1f s (fast summation: %s)\n", n, steps, zs.back(), seconds,
-                solver.diagnostics().usedFastSummation ? "yes" : "no");
-    std::printf("ring: U = %.5f, Saffman %.5f, rel. diff %.4f; impulse drift %.2e; |dW| = %.2e\n", speed, uSaffman,
-                speed / uSaffman - 1.0, maxImpulseDrift, norm(w1 - w0));
+    std::printf("ring: N = %zu, %d steps, travel %.2f R, %.1f s (fast summation: %s)\n", n, steps,
+                zs.back(), seconds, solver.diagnostics().usedFastSummation ? "yes" : "no");
+    std::printf("ring: U = %.5f, Saffman %.5f, rel. diff %.4f; impulse drift %.2e; |dW| = %.2e\n",
+                speed, uSaffman, speed / uSaffman - 1.0, maxImpulseDrift, norm(w1 - w0));
     // Saffman's formula holds to O((sigma/R)^2 ln(R/sigma)) ~ 2 %: the tolerance.
     EXPECT_NEAR(speed / uSaffman, 1.0, 0.02);
     // Transposed stretching exchanges vorticity pairwise antisymmetrically: round-off only

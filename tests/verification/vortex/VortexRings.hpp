@@ -21,13 +21,13 @@ struct RingSpec {
 /// with the particle Gaussian of size eps, so strengths follow a Gaussian of standard deviation
 /// sigma0 = sqrt(sigma^2 - eps^2): the effective core then has exactly sigma. Particles sit on a
 /// square lattice of spacing h (eps/h > 1 keeps the lattice aliasing below exp(-2 pi^2 (eps/h)^2))
-/// in the meridian cross-section, truncated at `truncation` sigma0 and renormalised to Gamma, and on
-/// azimuthal stations of arc spacing ~h at radius R. Truncation and the coarse lattice change the
-/// strength distribution's second moment, so addRing returns the effective core
-/// sigma_eff = sqrt(eps^2 + sum w d^2 / (2 sum w)) that the references must use.
+/// in the meridian cross-section, truncated at `truncation` sigma0 and renormalised to Gamma, and
+/// on azimuthal stations of arc spacing ~h at radius R. Truncation and the coarse lattice change
+/// the strength distribution's second moment, so addRing returns the effective core sigma_eff =
+/// sqrt(eps^2 + sum w d^2 / (2 sum w)) that the references must use.
 struct CoreDiscretisation {
     Real epsOverSigma = 0.8;
-    Real spacingOverEps = 0.875;         ///< Cross-section lattice spacing h / eps.
+    Real spacingOverEps = 0.875;           ///< Cross-section lattice spacing h / eps.
     Real azimuthalSpacingOverEps = 0.875;  ///< Arc spacing of the stations / eps.
     Real truncation = 2.5;
     /// Azimuthal stations are spaced ~h at this radius when it exceeds R (a ring that will grow
@@ -39,8 +39,8 @@ inline Real addRing(ParticleSet& p, const RingSpec& ring, const CoreDiscretisati
     const Real eps = d.epsOverSigma * ring.sigma;
     const Real sigma0 = std::sqrt(ring.sigma * ring.sigma - eps * eps);
     const Real h = d.spacingOverEps * eps;
-    const int stations = static_cast<int>(
-        std::ceil(2.0 * M_PI * std::fmax(ring.radius, d.stationRadius) / (d.azimuthalSpacingOverEps * eps)));
+    const int stations = static_cast<int>(std::ceil(
+        2.0 * M_PI * std::fmax(ring.radius, d.stationRadius) / (d.azimuthalSpacingOverEps * eps)));
     const Real dtheta = 2.0 * M_PI / stations;
     const int m = static_cast<int>(std::floor(d.truncation * sigma0 / h));
     Real weightSum = 0.0;
@@ -64,12 +64,13 @@ inline Real addRing(ParticleSet& p, const RingSpec& ring, const CoreDiscretisati
                 if (r2 > std::pow(d.truncation * sigma0, 2)) {
                     continue;
                 }
-                const Real gamma = ring.circulation * std::exp(-0.5 * r2 / (sigma0 * sigma0)) / weightSum;
+                const Real gamma =
+                    ring.circulation * std::exp(-0.5 * r2 / (sigma0 * sigma0)) / weightSum;
                 const Real rr = ring.radius + a * h;
                 const Real len = rr * dtheta;
                 // Azimuthal direction (-sin, cos, 0): with Gamma > 0 the ring moves towards +z.
-                p.add({rr * c, rr * s, ring.z0 + b * h}, {-s * gamma * len, c * gamma * len, 0.0}, eps,
-                      h * h * len);
+                p.add({rr * c, rr * s, ring.z0 + b * h}, {-s * gamma * len, c * gamma * len, 0.0},
+                      eps, h * h * len);
             }
         }
     }

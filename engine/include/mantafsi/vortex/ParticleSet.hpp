@@ -20,21 +20,22 @@ struct PointsView {
 /// Read-only view of vortex particles (sources of the regularised Biot-Savart law), SoA layout.
 /// Non-owning: the arrays must outlive the view.
 struct SourcesView {
-    const Real* x = nullptr;       ///< Positions [m], inertial frame.
-    const Real* y = nullptr;       ///< Positions [m].
-    const Real* z = nullptr;       ///< Positions [m].
-    const Real* ax = nullptr;      ///< Vector strength alpha = omega * volume [m^3/s].
-    const Real* ay = nullptr;      ///< Vector strength [m^3/s].
-    const Real* az = nullptr;      ///< Vector strength [m^3/s].
-    const Real* eps = nullptr;     ///< Gaussian core size (standard deviation) epsilon [m], > 0.
-    std::size_t count = 0;         ///< Number of particles.
+    const Real* x = nullptr;    ///< Positions [m], inertial frame.
+    const Real* y = nullptr;    ///< Positions [m].
+    const Real* z = nullptr;    ///< Positions [m].
+    const Real* ax = nullptr;   ///< Vector strength alpha = omega * volume [m^3/s].
+    const Real* ay = nullptr;   ///< Vector strength [m^3/s].
+    const Real* az = nullptr;   ///< Vector strength [m^3/s].
+    const Real* eps = nullptr;  ///< Gaussian core size (standard deviation) epsilon [m], > 0.
+    std::size_t count = 0;      ///< Number of particles.
 };
 
-/// Vortex particles in structure-of-arrays layout: position x_i [m], vector strength alpha_i [m^3/s],
-/// core size eps_i [m] (the standard deviation of the Gaussian of SPEC §3.2) and volume V_i [m^3]
-/// (used only by the PSE diffusion scheme). Owns its storage; capacity grows geometrically.
+/// Vortex particles in structure-of-arrays layout: position x_i [m], vector strength alpha_i
+/// [m^3/s], core size eps_i [m] (the standard deviation of the Gaussian of SPEC §3.2) and volume
+/// V_i [m^3] (used only by the PSE diffusion scheme). Owns its storage; capacity grows
+/// geometrically.
 class ParticleSet {
-public:
+  public:
     /// An empty set.
     ParticleSet() = default;
 
@@ -61,13 +62,22 @@ public:
     /// Strength of particle i [m^3/s].
     Vec3 strength(std::size_t i) const { return {ax_[i], ay_[i], az_[i]}; }
     /// Overwrite the position of particle i [m].
-    void setPosition(std::size_t i, const Vec3& p) { x_[i] = p.x; y_[i] = p.y; z_[i] = p.z; }
+    void setPosition(std::size_t i, const Vec3& p) {
+        x_[i] = p.x;
+        y_[i] = p.y;
+        z_[i] = p.z;
+    }
     /// Overwrite the strength of particle i [m^3/s].
-    void setStrength(std::size_t i, const Vec3& a) { ax_[i] = a.x; ay_[i] = a.y; az_[i] = a.z; }
+    void setStrength(std::size_t i, const Vec3& a) {
+        ax_[i] = a.x;
+        ay_[i] = a.y;
+        az_[i] = a.z;
+    }
 
     /// View of the particles as Biot-Savart sources (valid until the set is modified).
     SourcesView sources() const {
-        return {x_.data(), y_.data(), z_.data(), ax_.data(), ay_.data(), az_.data(), eps_.data(), size()};
+        return {x_.data(),  y_.data(),  z_.data(),   ax_.data(),
+                ay_.data(), az_.data(), eps_.data(), size()};
     }
     /// View of the particle positions as evaluation points (valid until the set is modified).
     PointsView points() const { return {x_.data(), y_.data(), z_.data(), size()}; }
@@ -110,7 +120,7 @@ public:
     /// Read-only volumes [m^3].
     const std::vector<Real>& volume() const { return vol_; }
 
-private:
+  private:
     std::vector<Real> x_, y_, z_;
     std::vector<Real> ax_, ay_, az_;
     std::vector<Real> eps_, vol_;

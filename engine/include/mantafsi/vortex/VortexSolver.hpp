@@ -27,30 +27,33 @@ struct VortexSolverOptions {
     bool removeOutsideBox = false;  ///< Remove particles outside [boxMin, boxMax] after each step.
     Vec3 boxMin{};                  ///< Lower corner of the kept box [m], inertial frame.
     Vec3 boxMax{};                  ///< Upper corner of the kept box [m], inertial frame.
-    Real strengthFloor = 0.0;       ///< Remove particles with |alpha| below this [m^3/s] after each step.
+    Real strengthFloor =
+        0.0;  ///< Remove particles with |alpha| below this [m^3/s] after each step.
     std::size_t particleCap = 5'000'000;  ///< Hard cap: exceeding it throws ParticleCapExceeded.
-    FastSummationOptions fast{};    ///< Fast-summation accuracy (direct sum below break-even).
+    FastSummationOptions fast{};  ///< Fast-summation accuracy (direct sum below break-even).
 };
 
 /// External velocity (free stream, panel-induced, ...) at the particle positions. Called with the
 /// stage time t [s] and the points (inertial frame, [m]); `out` arrives sized to points.count with
-/// velocity [m/s] and gradient du_i/dx_j [1/s] (index 3 i + j) zeroed; the callback writes (or adds)
-/// its contribution there. It must not keep the pointers.
+/// velocity [m/s] and gradient du_i/dx_j [1/s] (index 3 i + j) zeroed; the callback writes (or
+/// adds) its contribution there. It must not keep the pointers.
 using ExternalVelocity = std::function<void(Real t, const PointsView& points, FieldSamples& out)>;
 
 /// What the particle wake looks like after the last step (SPEC §3.3).
 struct VortexDiagnostics {
-    std::size_t count = 0;                  ///< Number of particles.
-    long step = 0;                          ///< Steps taken.
-    Vec3 totalVorticity{};                  ///< sum alpha [m^3/s].
-    Vec3 linearImpulse{};                   ///< 1/2 sum x x alpha [m^4/s] (per unit density).
+    std::size_t count = 0;                      ///< Number of particles.
+    long step = 0;                              ///< Steps taken.
+    Vec3 totalVorticity{};                      ///< sum alpha [m^3/s].
+    Vec3 linearImpulse{};                       ///< 1/2 sum x x alpha [m^4/s] (per unit density).
     std::size_t removedOutsideBoxLastStep = 0;  ///< Removed by the box in the last step.
-    std::size_t removedWeakLastStep = 0;    ///< Removed by the strength floor in the last step.
-    std::size_t removedOutsideBoxTotal = 0; ///< Removed by the box since construction.
-    std::size_t removedWeakTotal = 0;       ///< Removed by the strength floor since construction.
-    bool usedFastSummation = false;         ///< Whether the last evaluation used the FMM.
-    Real sampledVelocityError = -1.0;       ///< FMM sampled relative RMS velocity error (-1: not sampled).
-    Real sampledGradientError = -1.0;       ///< FMM sampled relative RMS gradient error (-1: not sampled).
+    std::size_t removedWeakLastStep = 0;        ///< Removed by the strength floor in the last step.
+    std::size_t removedOutsideBoxTotal = 0;     ///< Removed by the box since construction.
+    std::size_t removedWeakTotal = 0;  ///< Removed by the strength floor since construction.
+    bool usedFastSummation = false;    ///< Whether the last evaluation used the FMM.
+    Real sampledVelocityError =
+        -1.0;  ///< FMM sampled relative RMS velocity error (-1: not sampled).
+    Real sampledGradientError =
+        -1.0;  ///< FMM sampled relative RMS gradient error (-1: not sampled).
 };
 
 /// The vortex-particle wake: particles, their induced field, and their time integration by the
@@ -58,7 +61,7 @@ struct VortexDiagnostics {
 /// external), dalpha/dt = stretching + PSE diffusion; then optional Pedrizzetti relaxation
 /// alpha <- (1 - f dt) alpha + f dt |alpha| omega/|omega| and removal. Not thread-safe.
 class VortexSolver {
-public:
+  public:
     /// A solver with no particles.
     explicit VortexSolver(const VortexSolverOptions& options = {});
 
@@ -87,7 +90,7 @@ public:
     /// Diagnostics of the current state.
     VortexDiagnostics diagnostics() const;
 
-private:
+  private:
     void rates(Real t, const ExternalVelocity& external);
     void relax(Real dt);
     void removeParticles();
@@ -101,7 +104,8 @@ private:
     std::vector<Real> dx_[3], da_[3];  // rates
     std::vector<Real> qx_[3], qa_[3];  // low-storage RK registers
     long step_ = 0;
-    std::size_t removedBoxLast_ = 0, removedWeakLast_ = 0, removedBoxTotal_ = 0, removedWeakTotal_ = 0;
+    std::size_t removedBoxLast_ = 0, removedWeakLast_ = 0, removedBoxTotal_ = 0,
+                removedWeakTotal_ = 0;
 };
 
 }  // namespace mantafsi::vortex

@@ -7,8 +7,8 @@
 // v = v_n + h ((1 - gamma) a_n + gamma a), the equation of motion
 //   M a + (1 + alpha) F(q, v, lambda) - alpha F_n = 0,   F = f_int + C v - f_ext + G^T lambda,
 // and g(q, t) = 0 imposed at position level every iteration. Rotations use the Lie-group form
-// (u = log(R_n^T R), updates R <- R exp(du)); the inertia tangent takes dlog = I, so Newton on the
-// rotational inertia is quasi-exact (the residual is exact; only convergence speed is affected).
+// (u = log(R_n^T R), updates R <- R exp(du)); the inertia tangent carries the inverse right
+// Jacobian of SO(3), so Newton is exact on the rotational inertia as well.
 
 #include "mantafsi/structure/StructuralSystem.hpp"
 
@@ -69,6 +69,15 @@ Matrix3d skew(const Vector3d& v) {
     Matrix3d s;
     s << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
     return s;
+}
+
+/// Inverse right Jacobian of SO(3): I + [t]/2 + (1/th^2 - (1 + cos th)/(2 th sin th)) [t]^2.
+Matrix3d rightJacobianInverse(const Vector3d& t) {
+    const double th = t.norm();
+    const Matrix3d S = skew(t);
+    const double c = th < 1e-4 ? 1.0 / 12.0 + th * th / 720.0
+                               : 1.0 / (th * th) - (1.0 + std::cos(th)) / (2.0 * th * std::sin(th));
+    return Matrix3d::Identity() + 0.5 * S + c * S * S;
 }
 
 Vector3d toE(const Vec3& v) { return {v.x, v.y, v.z}; }
@@ -165,7 +174,7 @@ struct StructuralSystem::Impl {
     };
 
     std::vector<Node> nodes;
-    State acc, trial;
+    State acc, trial;  // X holds, in the rotation slots of frame nodes, the step rotation Theta
     bool trialPending = false;
     bool trialConverged = true;
     std::vector<Cable> cables;
@@ -410,7 +419,11 @@ struct StructuralSystem::Impl {
             }
             if (!trip) continue;
             for (int k = 0; k < 3; ++k) trip->emplace_back(6 * i + k, 6 * i + k, mFac * nd.mass);
-            const Matrix3d Kr = mFac * nd.J + mode.cV * (skew(w) * nd.J - skew(Jw));
+            // a and w depend on the step rotation Theta (stored in the rotation slots of X by
+            // kinematics()); R exp(d) = R_n exp(Theta + Jr^-1(Theta) d), so the inertia tangent
+            // is right-multiplied by the inverse right Jacobian of SO(3).
+            const Matrix3d Kr = (mFac * nd.J + mode.cV * (skew(w) * nd.J - skew(Jw))) *
+                                rightJacobianInverse(s.X.segment<3>(6 * i + 3));
             for (int r = 0; r < 3; ++r)
                 for (int c = 0; c < 3; ++c) trip->emplace_back(6 * i + 3 + r, 6 * i + 3 + c, Kr(r, c));
         }
@@ -429,6 +442,7 @@ struct StructuralSystem::Impl {
             else
                 u.tail<3>() = s.X.segment<3>(6 * i + 3) - b.X.segment<3>(6 * i + 3);
             umax = std::max(umax, u.cwiseAbs().maxCoeff());
+            if (nodes[i].frame) s.X.segment<3>(6 * i + 3) = u.tail<3>();
             const auto vb = b.V.segment<6>(6 * i);
             const auto ab = b.A.segment<6>(6 * i);
             s.A.segment<6>(6 * i) = c1 * (u - h * vb - h * h * (0.5 - beta) * ab);

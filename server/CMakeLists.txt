@@ -19,9 +19,28 @@ add_library(mantafsi_caseio STATIC ${MANTAFSI_CASEIO_SOURCES} ${MANTAFSI_EMBEDDE
 target_include_directories(mantafsi_caseio PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/caseio/include)
 target_link_libraries(mantafsi_caseio PUBLIC mantafsi_model nlohmann_json::nlohmann_json PRIVATE mantafsi_options)
 
+# mantafsi_runner: runs a validated case end to end and writes its results (files, images, VTK).
+find_package(OpenSSL REQUIRED)
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                OUTPUT_VARIABLE MANTAFSI_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT MANTAFSI_GIT_COMMIT)
+    set(MANTAFSI_GIT_COMMIT unknown)
+endif()
+file(GLOB MANTAFSI_RUNNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runner/src/*.cpp)
+add_library(mantafsi_runner STATIC ${MANTAFSI_RUNNER_SOURCES})
+target_include_directories(mantafsi_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runner/include)
+target_link_libraries(mantafsi_runner PUBLIC mantafsi_caseio nlohmann_json::nlohmann_json
+                      PRIVATE mantafsi_engine mantafsi_render OpenSSL::Crypto mantafsi_options)
+target_compile_definitions(mantafsi_runner PRIVATE MANTAFSI_VERSION="${PROJECT_VERSION}"
+                           MANTAFSI_GIT_COMMIT="${MANTAFSI_GIT_COMMIT}")
+
 # The command-line program.
 find_package(CLI11 REQUIRED)
 file(GLOB MANTAFSI_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(mantafsi ${MANTAFSI_CLI_SOURCES})
-target_link_libraries(mantafsi PRIVATE mantafsi_caseio CLI11::CLI11 mantafsi_options)
+target_link_libraries(mantafsi PRIVATE mantafsi_caseio mantafsi_runner mantafsi_render CLI11::CLI11 mantafsi_options)
 target_compile_definitions(mantafsi PRIVATE MANTAFSI_VERSION="${PROJECT_VERSION}")
+
+# mantafsi_server: HTTP service, job queue and SQLite store (server/service/CMakeLists.txt).
+add_subdirectory(service)
+target_link_libraries(mantafsi PRIVATE mantafsi_server)

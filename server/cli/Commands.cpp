@@ -1,5 +1,11 @@
 #include "Commands.hpp"
+#include "ServiceCommands.hpp"
 
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -9,6 +15,9 @@
 
 #include "mantafsi/caseio/Presets.hpp"
 #include "mantafsi/caseio/Validation.hpp"
+#include "mantafsi/render/RenderError.hpp"
+#include "mantafsi/render/Renderer.hpp"
+#include "mantafsi/runner/Runner.hpp"
 
 namespace mantafsi::cli {
 
@@ -92,6 +101,119 @@ int commandPresets(const std::string& name) {
     return kExitOk;
 }
 
+std::atomic<bool> gStopRequested{false};
+
+extern "C" void onStopSignal(int) { gStopRequested.store(true); }
+
+std::string formatDuration(double seconds) {
+    const long s = std::lround(std::max(0.0, seconds));
+    char buf[32];
+    if (s >= 3600) std::snprintf(buf, sizeof buf, "%ldh%02ldm", s / 3600, (s / 60) % 60);
+    else if (s >= 60) std::snprintf(buf, sizeof buf, "%ldm%02lds", s / 60, s % 60);
+    else std::snprintf(buf, sizeof buf, "%lds", s);
+    return buf;
+}
+
+/// Prints one progress line per step on a terminal (rewritten in place), about fifty lines per
+/// run otherwise (logs stay readable).
+class ProgressPrinter {
+public:
+    explicit ProgressPrinter(bool quiet) : quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0) {}
+
+    void operator()(const runner::Progress& p) {
+        if (quiet_) return;
+        if (p.stage == "building" || p.stage == "snapshot") {
+            std::fprintf(stderr, "%s%s...\n", tty_ && open_ ? "\n" : "", p.stage == "building" ? "building the models" : "writing a snapshot");
+            open_ = false;
+            return;
+        }
+        if (p.stage == "done") {
+            if (open_) std::fputc('\n', stderr);
+            open_ = false;
+            return;
+        }
+        if (p.steps <= 0 || p.step == 0) return;
+        const long every = std::max<long>(1, p.steps / 50);
+        if (!tty_ && p.step % every != 0 && p.step != p.steps) return;
+        std::fprintf(stderr, "%sstep %ld/%ld (%5.1f%%)  t = %.4g s  particles %ld  FSI iterations %d  ETA %s%s",
+                     tty_ ? "\r" : "", p.step, p.steps, 100.0 * p.fraction, p.simulatedTime, p.particles, p.fsiIterations,
+                     formatDuration(p.etaSeconds).c_str(), tty_ ? "   " : "\n");
+        std::fflush(stderr);
+        open_ = tty_;
+    }
+
+private:
+    bool quiet_;
+    bool tty_;
+    bool open_ = false;
+};
+
+int commandRun(const std::string& caseArg, const std::string& outDir, int threads, bool quiet) {
+    std::string text, error;
+    if (!readCaseText(caseArg, text, error)) {
+        std::cerr << "mantafsi: " << error << '\n';
+        return kExitIo;
+    }
+    nlohmann::json normalized;
+    const auto report = caseio::validateCaseText(text, caseio::ValidationLimits{}, &normalized);
+    if (!report.valid()) {
+        printErrors(report, std::cerr);
+        std::cerr << "mantafsi: the case is not valid; nothing was run\n";
+        return kExitInvalidCase;
+    }
+    std::signal(SIGINT, onStopSignal);
+    std::signal(SIGTERM, onStopSignal);
+    ProgressPrinter printer(quiet);
+    runner::Options options;
+    options.threads = threads;
+    const auto outcome = runner::runCase(normalized, outDir, options, std::ref(printer), gStopRequested);
+    const auto& s = outcome.summary;
+    const auto number = [&](const char* key) -> std::string {
+        if (!s.contains(key) || s[key].is_null()) return "n/a";
+        std::ostringstream os;
+        os << s[key].get<double>();
+        return os.str();
+    };
+    switch (outcome.status) {
+        case runner::Outcome::Status::Completed:
+            std::cout << "successful: " << s.value("steps", 0L) << " steps; C_T = " << number("thrustCoefficient")
+                      << ", efficiency = " << number("efficiency") << " (last cycle); results in " << outDir << '\n';
+            return kExitOk;
+        case runner::Outcome::Status::Cancelled:
+            std::cerr << "mantafsi: stopped after step " << s.value("steps", 0L) << "; partial results (marked incomplete) in "
+                      << outDir << '\n';
+            return kExitInterrupted;
+        case runner::Outcome::Status::Failed:
+            break;
+    }
+    std::cerr << "mantafsi: the run failed (" << outcome.failureKind << "): " << outcome.message
+              << "; partial results in " << outDir << '\n';
+    return kExitRunFailed;
+}
+
+int commandRender(const std::string& snapshotPath, const std::string& out, const std::string& view, const std::string& layers,
+                  int width, int height, double q) {
+    render::RenderOptions o;
+    o.width = width;
+    o.height = height;
+    o.qIso = q;
+    const auto preset = render::parseViewPreset(view);
+    if (!preset) {
+        std::cerr << "mantafsi: unknown view '" << view << "'; use side, top, back or iso\n";
+        return kExitUsage;
+    }
+    o.view = *preset;
+    try {
+        o.layers = render::parseLayers(layers);
+        render::renderSnapshotFile(snapshotPath, out, o);
+    } catch (const render::RenderError& e) {
+        std::cerr << "mantafsi: " << e.what() << '\n';
+        return kExitIo;
+    }
+    std::cout << "wrote " << out << '\n';
+    return kExitOk;
+}
+
 }  // namespace
 
 int runCommandLine(int argc, char** argv) {
@@ -112,15 +234,44 @@ int runCommandLine(int argc, char** argv) {
 
     auto* schemaCmd = app.add_subcommand("schema", "Print the case JSON Schema");
 
+    std::string runCase, outDir;
+    int threads = 0;
+    bool quiet = false;
+    auto* run = app.add_subcommand("run", "Run a case and write its results into a directory");
+    run->add_option("CASE", runCase, "Case file, '-' for standard input, or preset:NAME")->required();
+    run->add_option("--out", outDir, "Output directory (created if needed)")->required();
+    run->add_option("--threads", threads, "Solver threads (default: the case's value, else all cores)")->check(CLI::Range(0, 256));
+    run->add_flag("--quiet", quiet, "No progress lines");
+    run->footer("Writes summary.json, timeseries.csv/.json, case.json, provenance.json, snapshot-*.mfsnap, image-*.png, "
+                "vtk-*.vtu/.vtp/.vti and result.pvd. Ctrl-C stops after the current step and keeps a consistent result "
+                "marked incomplete.");
+
+    std::string snapshotPath, pngPath, view = "iso", layers = "surface,particles";
+    int width = 1024, height = 768;
+    double qIso = 1.0;
+    auto* renderCmd = app.add_subcommand("render", "Render a stored snapshot (.mfsnap) to a PNG");
+    renderCmd->add_option("SNAPSHOT", snapshotPath, "Snapshot file written by a run")->required();
+    renderCmd->add_option("--out", pngPath, "PNG file to write")->required();
+    renderCmd->add_option("--view", view, "side, top, back or iso");
+    renderCmd->add_option("--layers", layers, "Comma-separated: surface, particles, q, slice");
+    renderCmd->add_option("--width", width, "Width, px")->check(CLI::Range(16, 2048));
+    renderCmd->add_option("--height", height, "Height, px")->check(CLI::Range(16, 2048));
+    renderCmd->add_option("--q", qIso, "Q-criterion iso-value, 1/s^2");
+
+    int serviceExit = -1;
+    registerServiceCommands(app, serviceExit);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         const int rc = app.exit(e);
         return rc == 0 ? kExitOk : kExitUsage;
     }
+    if (serviceExit >= 0) return serviceExit;
     try {
         if (*validate) return commandValidate(caseArg, asJson);
         if (*presetsCmd) return commandPresets(presetName);
+        if (*run) return commandRun(runCase, outDir, threads, quiet);
+        if (*renderCmd) return commandRender(snapshotPath, pngPath, view, layers, width, height, qIso);
         if (*schemaCmd) {
             std::cout << caseio::caseSchemaText();
             return kExitOk;

@@ -153,7 +153,7 @@ struct Particles {
 struct FastSummation {
     enum class Method { Auto, Direct, Multipole };
     Method method = Method::Auto;
-    int order = 4;                      ///< Expansion order p.
+    int order = 9;                      ///< Expansion order p.
     Real openingAngle = 0.5;            ///< θ, multipole acceptance criterion, dimensionless.
     int leafSize = 64;                  ///< Maximum particles per leaf.
 };

@@ -1,0 +1,109 @@
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mantafsi/model/Case.hpp"
+#include "mantafsi/snapshot/Snapshot.hpp"
+
+namespace mantafsi::coupling {
+
+/// Wall time spent in each stage of one step, s.
+struct StageTimes {
+    double panels = 0.0;     ///< Panel geometry, influence assembly/solves, loads.
+    double particles = 0.0;  ///< Particle-induced velocities, wake convection, particle step.
+    double structure = 0.0;  ///< HHT steps.
+    double mapping = 0.0;    ///< RBF mapping and interface bookkeeping.
+    double total = 0.0;      ///< Whole step.
+};
+
+/// What one coupled time step produced (SPEC §7). Frame: inertial = body frame (the body
+/// translates at most in z, never rotates). Forces are the fluid's on the whole robot
+/// (both halves), N; moments about the body's centre of mass at t = 0 (or the origin), N m.
+struct StepRecord {
+    long step = 0;                 ///< 1-based index of the step.
+    double time = 0.0;             ///< t at the end of the step, s.
+    Vec3 force;                    ///< Fluid force on the robot, N.
+    Vec3 moment;                   ///< Fluid moment on the robot, N m.
+    double thrustCoefficient = 0;  ///< C_T(t) = −2 F_x / (ρ U² c̄ S), –.
+    double inputPower = 0.0;       ///< P_in = −Σ f_i·v_i over all panels, W.
+    double motorAngle = 0.0;       ///< Prescribed flapping angle φ(t), rad.
+    double motorTorque = 0.0;      ///< Motor reaction torque on one fin about its axis, N m.
+    double motorPower = 0.0;       ///< Power of both motors, W.
+    double bodyZ = 0.0;            ///< Body heave z(t) − z(0), m (root heave s(t) for the wing).
+    std::vector<double> trackedZ;  ///< Vertical displacement of each tracked point / root chord, –.
+    std::vector<double> ribPitch;  ///< Pitch angle of each rib about the spar, nose up positive, rad.
+    int fsiIterations = 0;         ///< Coupling iterations of the step.
+    double fsiResidual = 0.0;      ///< Final RMS interface residual, m.
+    double fsiRelativeResidual = 0;///< Final residual / RMS displacement, –.
+    double omega = 0.0;            ///< Last relaxation factor applied (0 if none).
+    bool fsiConverged = true;      ///< The coupling tolerance was met.
+    std::vector<double> fsiResiduals;  ///< RMS interface residual of every iteration, m.
+    std::vector<double> fsiOmegas;     ///< Relaxation factor after every non-final iteration.
+    int newtonIterations = 0;      ///< Structural Newton iterations of the accepted trial.
+    long particles = 0;            ///< Vortex particles after the step.
+    long particlesRemoved = 0;     ///< Removed by box or strength floor in this step.
+    StageTimes wall;               ///< Wall time per stage.
+};
+
+/// Reference quantities of a run (for coefficients and output headers).
+struct RunReference {
+    double speed = 0.0;        ///< U = |V∞|, m/s.
+    double density = 0.0;      ///< ρ, kg/m³.
+    double span = 0.0;         ///< S, tip to tip, m.
+    double meanChord = 0.0;    ///< c̄ = planform area / S, m.
+    double rootChord = 0.0;    ///< Root chord, m.
+    double frequency = 0.0;    ///< Flapping / heave frequency, Hz.
+    std::vector<std::string> trackedNames;  ///< Tracked point labels.
+    std::vector<std::string> ribNames;      ///< "rib<beam id>" per rib.
+    int panels = 0;            ///< Panels, both halves.
+    int interfacePoints = 0;   ///< Structural interface points (beams, plate nodes, body points).
+};
+
+/// The strongly coupled simulation of one case: panels + vortex-particle wake, flexible
+/// multibody structure, RBF mapping, Dirichlet–Neumann coupling (SPEC §11).
+///
+/// One `advance()` is one step of SPEC §11: the prescribed motions at t + Δt, the coupling
+/// predictor, iterations of (map d → fluid mesh, panel solve with the particles frozen, loads →
+/// structure, HHT trial step), acceptance, then the wake (panel wake convected, oldest rows
+/// converted to particles, particles advanced over Δt by RK3 with the free stream and the
+/// panel-induced velocity) and the step record. Deviation from §11, documented: the particles
+/// are advanced after the panel wake is convected, both with the body state at t + Δt; the
+/// panel-induced velocity gradient is not added to the particles' stretching (the particles'
+/// own gradient is), since it would need finite differences of the exact panel formulas.
+///
+/// Numerical failures throw mantafsi::NumericalError with the step; the object is then left in
+/// the state of the last accepted step (snapshot() still works). Not thread-safe.
+class CoupledSimulation {
+public:
+    explicit CoupledSimulation(const model::Case& c);
+    ~CoupledSimulation();
+    CoupledSimulation(const CoupledSimulation&) = delete;
+    CoupledSimulation& operator=(const CoupledSimulation&) = delete;
+
+    /// Steps of the whole run.
+    long stepCount() const;
+    /// Steps taken so far.
+    long step() const;
+    /// Simulated time of the last accepted step, s.
+    double time() const;
+    /// Reference quantities.
+    const RunReference& reference() const;
+
+    /// Takes one coupled step and returns its record.
+    const StepRecord& advance();
+
+    /// The current state as plain data for rendering and export: the modelled half surface
+    /// (with C_p and displacement), the particles on y ≥ 0, and, when `sampleQ`, Q and
+    /// vorticity sampled in a narrow band around the particles (grid spacing `qSpacing` m;
+    /// 0 = half the median core size). Q comes from the particles' velocity gradient (the
+    /// wake's vortex structures; the body's bound vorticity is not part of it).
+    snapshot::Snapshot snapshot(bool sampleQ, double qSpacing) const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mantafsi::coupling

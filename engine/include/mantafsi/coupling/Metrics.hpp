@@ -1,0 +1,68 @@
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mantafsi/coupling/CoupledSimulation.hpp"
+
+namespace mantafsi::coupling {
+
+/// Amplitude and phase of a signal's component at the flapping frequency:
+/// v(t) ≈ mean + amplitude · cos(ω t − phase).
+struct Harmonic {
+    double mean = 0.0;
+    double amplitude = 0.0;
+    double phase = 0.0;  ///< rad; a larger phase lags.
+};
+
+/// Least-squares fit of mean + a cos ωt + b sin ωt to the samples with t in [t0, t1].
+Harmonic fitHarmonic(const std::vector<double>& t, const std::vector<double>& v, double frequency, double t0, double t1);
+
+/// Trapezoidal time average of v over the samples with t in [t0, t1].
+double timeAverage(const std::vector<double>& t, const std::vector<double>& v, double t0, double t1);
+
+/// Averages over one window of whole flapping cycles.
+struct CycleAverages {
+    double t0 = 0.0;               ///< Window start, s.
+    double t1 = 0.0;               ///< Window end, s.
+    int cycles = 0;                ///< Whole cycles in the window.
+    Vec3 meanForce;                ///< F̄, N.
+    double thrustCoefficient = 0;  ///< C_T = −2 F̄_x / (ρ U² c̄ S), –.
+    double meanInputPower = 0.0;   ///< P̄_in, W.
+    double meanMotorPower = 0.0;   ///< Mean power of the motors, W.
+    std::optional<double> efficiency;  ///< η = −F̄_x U / P̄_in, when P̄_in > 0.
+};
+
+/// A tracked quantity's harmonic, with its phase relative to a reference signal.
+struct TrackedHarmonic {
+    std::string name;
+    double amplitude = 0.0;    ///< In the signal's unit (tracked points: fraction of root chord; ribs: rad).
+    double phaseLagDeg = 0.0;  ///< Phase relative to the reference, degrees in (−180, 180]; > 0 lags.
+};
+
+/// Everything summary.json reports about a (possibly partial) run.
+struct RunSummary {
+    long steps = 0;
+    double endTime = 0.0;
+    std::optional<CycleAverages> lastCycle;   ///< The last complete cycle (when one exists).
+    std::optional<CycleAverages> allCycles;   ///< Every complete cycle from t = 0.
+    Vec3 peakForce;                           ///< Largest |component| per axis, N (signed).
+    double heaveAmplitude = 0.0;              ///< Body (or root) heave amplitude over the last cycle, m.
+    std::vector<TrackedHarmonic> tracked;     ///< Relative to the first tracked point (R1) or, for a heaving root, the root.
+    std::vector<TrackedHarmonic> ribPitch;    ///< Relative to the flapping angle φ(t).
+    std::optional<double> tipRootAmplitudeRatio;  ///< Heaving wing: last tracked point / root heave.
+    std::optional<double> tipPhaseLagDeg;         ///< Heaving wing: tip phase lag behind the root, degrees.
+    double fsiIterationsMean = 0.0;
+    int fsiIterationsMax = 0;
+    long fsiIterationsTotal = 0;
+    long fsiUnconvergedSteps = 0;
+    StageTimes wall;                          ///< Summed over the steps.
+    long particlesAtEnd = 0;
+};
+
+/// Computes the summary of the steps recorded so far. `heavingRoot`: the reference for the
+/// tracked phases is the prescribed root heave (bodyZ) instead of the first tracked point.
+RunSummary summarize(const std::vector<StepRecord>& steps, const RunReference& ref, bool heavingRoot);
+
+}  // namespace mantafsi::coupling

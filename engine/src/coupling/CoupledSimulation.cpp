@@ -1,0 +1,536 @@
+#include "mantafsi/coupling/CoupledSimulation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cmath>
+#include <optional>
+
+#include "mantafsi/core/Error.hpp"
+#include "mantafsi/coupling/MotionLaws.hpp"
+#include "mantafsi/coupling/StructureBuilder.hpp"
+#include "mantafsi/geometry/LiftingSurface.hpp"
+#include "mantafsi/interface/BeamInterfacePoints.hpp"
+#include "mantafsi/interface/FixedPointCoupling.hpp"
+#include "mantafsi/interface/RbfMapping.hpp"
+#include "mantafsi/panel/PanelSolver.hpp"
+#include "mantafsi/snapshot/NarrowBandSampler.hpp"
+#include "mantafsi/vortex/VortexSolver.hpp"
+
+namespace mantafsi::coupling {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+CouplingSettings couplingSettings(const model::Case& c) {
+    const auto& m = c.numerics.coupling;
+    CouplingSettings s;
+    switch (m.scheme) {
+        case model::Coupling::Scheme::Explicit: s.scheme = CouplingScheme::Explicit; break;
+        case model::Coupling::Scheme::GaussSeidel: s.scheme = CouplingScheme::ConstantRelaxation; break;
+        case model::Coupling::Scheme::Aitken: s.scheme = CouplingScheme::Aitken; break;
+        case model::Coupling::Scheme::IqnIls: s.scheme = CouplingScheme::IqnIls; break;
+    }
+    s.omega0 = m.omega0;
+    s.omegaMax = m.omegaMax;
+    s.relativeTolerance = m.tolerance;
+    // Converged also when the residual is below tolerance × 1e-3 root chords: at the start of
+    // a run the displacements are near zero and a relative test alone could never be met.
+    s.absoluteTolerance = m.tolerance * 1e-3 * c.geometry.rootChord;
+    s.maxIterations = m.maxIterations;
+    s.policy = m.onNonConvergence == model::Coupling::OnNonConvergence::Fail ? NonConvergencePolicy::Fail
+                                                                              : NonConvergencePolicy::Warn;
+    s.reuseSteps = m.iqnReuseSteps;
+    s.qrFilter = m.iqnFilter;
+    return s;
+}
+
+vortex::VortexSolverOptions vortexOptions(const model::Case& c) {
+    const auto& p = c.numerics.particles;
+    vortex::VortexSolverOptions o;
+    o.stretching = p.stretching == model::Particles::Stretching::Classic ? vortex::StretchingScheme::Classic
+                                                                          : vortex::StretchingScheme::Transposed;
+    o.viscosity = p.diffusion == model::Particles::Diffusion::Pse ? c.flow.kinematicViscosity : 0.0;
+    // Divergence relaxation: the case gives the factor per step (f Δt); the solver takes a rate.
+    o.relaxationFactor = p.divergenceRelaxation / c.numerics.timeStep;
+    o.removeOutsideBox = true;
+    o.boxMin = p.boxMin;
+    o.boxMax = p.boxMax;
+    o.strengthFloor = p.strengthFloor;
+    o.particleCap = static_cast<std::size_t>(p.maxParticles);
+    const auto& f = c.numerics.fastSummation;
+    o.fast.order = f.order;
+    o.fast.theta = f.openingAngle;
+    o.fast.leafSize = f.leafSize;
+    if (f.method == model::FastSummation::Method::Direct) o.fast.directBelowPairs = 1e300;
+    if (f.method == model::FastSummation::Method::Multipole) o.fast.directBelowPairs = 0.0;
+    return o;
+}
+
+}  // namespace
+
+struct CoupledSimulation::Impl {
+    model::Case kase;
+    MotionLaws laws;
+    geometry::LiftingSurface surface;
+    std::optional<panel::PanelSolver> panels;
+    mutable vortex::VortexSolver wake;  // evaluate() uses work buffers, also for const snapshots
+    BuiltStructure structure;
+    RunReference ref;
+
+    // Fluid nodes: the flexible ones follow the RBF mapping, the others the rigid body.
+    std::vector<int> finNodes, bodyNodes;
+    std::vector<Vec3> nodes0;  // reference fluid node positions
+
+    // Structural interface: beam points, then plate nodes, then body points.
+    std::vector<InterfaceNode> beamNodes;
+    std::vector<structure::NodeId> plateNodes;
+    BeamInterfacePoints beamLayout;
+    std::vector<Vec3> bodyPoints0;
+    std::vector<Vec3> sources0;  // all interface points, reference
+    std::optional<RbfMapping> mapping;
+    std::optional<FixedPointCoupling> coupling;
+
+    // State.
+    long step = 0;
+    double time = 0.0;
+    std::vector<Vec3> nodesNow;                 // fluid nodes of the accepted step
+    std::vector<Vec3> centroidsNow, centroidsPrev;
+    panel::StepResult lastResult;
+    bool haveResult = false;
+    StepRecord record;
+    std::vector<NodeFrame> stepFrames;  // beam-node frames of the last accepted state (load reduction)
+    std::vector<Vec3> trackedZ0;
+    std::vector<structure::NodeId> trackedNodes;
+    std::vector<double> ribPitch0;
+    double heaveNow = 0.0;
+
+    explicit Impl(const model::Case& c)
+        : kase(c), laws(c.motion), surface(geometry::buildLiftingSurface(c.geometry)), wake(vortexOptions(c)),
+          structure(buildStructure(c, [this](double t) { return laws.flapping(t).value; })) {
+        panel::PanelOptions po;
+        po.density = c.flow.density;
+        po.wakeDirection = normalized(c.flow.freeStream);
+        panels.emplace(surface.mesh, po);
+
+        nodes0 = surface.mesh.nodes;
+        nodesNow = nodes0;
+        const bool manta = c.geometry.kind == model::Geometry::Kind::MantaPlanform && structure.hasBody;
+        for (int i = 0; i < static_cast<int>(nodes0.size()); ++i) {
+            const double eta = std::abs(surface.nodeStation[static_cast<std::size_t>(i)]);
+            if (manta && eta <= c.geometry.bodyStation + 1e-9) bodyNodes.push_back(i);
+            else finNodes.push_back(i);
+            if (manta && std::abs(eta - c.geometry.bodyStation) < 1e-9) bodyPoints0.push_back(nodes0[static_cast<std::size_t>(i)]);
+        }
+        buildInterface();
+        buildReference();
+        for (int p = 0; p < panels->panelCount(); ++p) centroidsNow.push_back(panels->centroid(p));
+        centroidsPrev = centroidsNow;
+        for (const auto& tp : c.outputs.trackedPoints) {
+            trackedNodes.push_back(structure.nodeOf.at(tp.node));
+            trackedZ0.push_back(structure.system.motion(trackedNodes.back()).position);
+        }
+        if (c.outputs.trackedPoints.empty()) {
+            // A plate's leading edge, root to tip, is tracked by default (SPEC §8.2 output).
+            const double span = structure.plateLeadingEdge.empty() ? 1.0 : 1.0 / std::max<std::size_t>(1, structure.plateLeadingEdge.size() - 1);
+            for (std::size_t k = 0; k < structure.plateLeadingEdge.size(); ++k) {
+                trackedNodes.push_back(structure.plateLeadingEdge[k]);
+                trackedZ0.push_back(structure.system.motion(trackedNodes.back()).position);
+                char name[32];
+                std::snprintf(name, sizeof name, "LE%.2f", static_cast<double>(k) * span);
+                ref.trackedNames.push_back(name);
+            }
+        }
+        for (const auto& rib : structure.ribs) ribPitch0.push_back(ribPitchNow(rib));
+    }
+
+    void buildInterface() {
+        // Beam nodes come beam by beam, in order along each beam (a node shared by two beams
+        // belongs to the first), as makeBeamInterfacePoints expects.
+        std::vector<NodeFrame> frames;
+        std::vector<int> beamOf;
+        for (const auto& in : structure.interfaceNodes) {
+            if (in.frame) {
+                beamNodes.push_back(in);
+                frames.push_back({structure.system.motion(in.node).position, in.widthAxis, in.heightAxis});
+                beamOf.push_back(in.beamId);
+            } else {
+                plateNodes.push_back(in.node);
+            }
+        }
+        if (!frames.empty()) {
+            BeamPointOptions bo;
+            bo.targetPointCount = std::max(3, kase.structure.interfacePoints - static_cast<int>(bodyPoints0.size()));
+            bo.offsetZ = 0.05 * kase.geometry.rootChord;
+            bo.includeNode = true;
+            beamLayout = makeBeamInterfacePoints(frames, beamOf, bo);
+            sources0 = beamLayout.points;
+        }
+        for (auto n : plateNodes) sources0.push_back(structure.system.motion(n).position);
+        sources0.insert(sources0.end(), bodyPoints0.begin(), bodyPoints0.end());
+        MANTAFSI_ASSERT(!sources0.empty(), "no structural interface points");
+        std::vector<Vec3> targets;
+        for (int i : finNodes) targets.push_back(nodes0[static_cast<std::size_t>(i)]);
+        // Support radius: three quarters of the interface's extent. A spacing-based radius is too
+        // small along a skeleton of beams (points far apart across the fin, close along each beam)
+        // and leaves fluid nodes between ribs seeing only the polynomial.
+        Vec3 lo = sources0.front(), hi = sources0.front();
+        for (const auto& p : sources0) {
+            lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+            hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+        }
+        RbfMappingOptions mo;
+        mo.supportRadius = 0.75 * norm(hi - lo);
+        mapping.emplace(sources0, targets, mo);
+        coupling.emplace(static_cast<int>(3 * sources0.size()), couplingSettings(kase));
+    }
+
+    void buildReference() {
+        ref.speed = norm(kase.flow.freeStream);
+        ref.density = kase.flow.density;
+        ref.span = surface.span;
+        ref.meanChord = surface.meanChord;
+        ref.rootChord = kase.geometry.rootChord;
+        ref.frequency = kase.motion.frequency;
+        for (const auto& tp : kase.outputs.trackedPoints) ref.trackedNames.push_back(tp.name);
+        for (const auto& rib : structure.ribs) ref.ribNames.push_back("rib" + std::to_string(rib.beamId));
+        ref.panels = static_cast<int>(kase.panelCount());
+        ref.interfacePoints = static_cast<int>(sources0.size());
+    }
+
+    std::vector<NodeFrame> currentFrames() const {
+        std::vector<NodeFrame> out;
+        out.reserve(beamNodes.size());
+        for (const auto& in : beamNodes) {
+            const auto m = structure.system.motion(in.node);
+            out.push_back({m.position, structure::rotate(m.orientation, in.widthAxis), structure::rotate(m.orientation, in.heightAxis)});
+        }
+        return out;
+    }
+
+    Vec3 bodyDisplacement() const {
+        if (!structure.hasBody) return {};
+        return structure.system.motion(structure.body).position - structure.bodyPosition0;
+    }
+
+    /// The structure's interface displacement d̃ (latest trial, or accepted state).
+    std::vector<double> structureDisplacement() const {
+        std::vector<Vec3> d;
+        if (!beamNodes.empty()) d = interfacePointDisplacements(beamLayout, currentFrames());
+        const std::size_t plateStart = d.size();
+        for (std::size_t k = 0; k < plateNodes.size(); ++k) {
+            d.push_back(structure.system.motion(plateNodes[k]).position - sources0[plateStart + k]);
+        }
+        const Vec3 body = bodyDisplacement();
+        for (std::size_t k = 0; k < bodyPoints0.size(); ++k) d.push_back(body);
+        return flatten(d);
+    }
+
+    /// Fluid node positions for interface displacement d (and the prescribed heave).
+    std::vector<Vec3> fluidNodes(const std::vector<double>& d) const {
+        const std::vector<Vec3> dv = unflatten(d);
+        const std::vector<Vec3> h = mapping->mapConsistent(dv);
+        std::vector<Vec3> x = nodes0;
+        const Vec3 lift{0.0, 0.0, heaveNow};
+        for (std::size_t k = 0; k < finNodes.size(); ++k) x[static_cast<std::size_t>(finNodes[k])] += h[k] + lift;
+        const Vec3 body = bodyPoints0.empty() ? Vec3{} : dv.back();
+        for (int i : bodyNodes) x[static_cast<std::size_t>(i)] += body + lift;
+        return x;
+    }
+
+    /// Applies the fluid loads of `r` to the structure (fin nodes through Φᵀ, body nodes directly).
+    void applyLoads(const panel::StepResult& r) {
+        auto& sys = structure.system;
+        sys.clearNodalLoads();
+        std::vector<Vec3> nodal(nodes0.size());
+        for (int p = 0; p < panels->panelCount(); ++p) {
+            const auto& q = surface.mesh.panels[static_cast<std::size_t>(p)];
+            const Vec3 f = 0.25 * r.panelForce[static_cast<std::size_t>(p)];
+            for (int k = 0; k < 4; ++k) nodal[static_cast<std::size_t>(q[static_cast<std::size_t>(k)])] += f;
+        }
+        std::vector<Vec3> finForces;
+        finForces.reserve(finNodes.size());
+        for (int i : finNodes) finForces.push_back(nodal[static_cast<std::size_t>(i)]);
+        const std::vector<Vec3> fs = mapping->mapConservative(finForces);
+
+        std::size_t offset = 0;
+        if (!beamNodes.empty()) {
+            const std::vector<Vec3> beamForces(fs.begin(), fs.begin() + static_cast<long>(beamLayout.points.size()));
+            const auto loads = reduceToNodalLoads(beamLayout, stepFrames, beamForces);
+            for (std::size_t n = 0; n < beamNodes.size(); ++n) {
+                sys.setNodalForce(beamNodes[n].node, loads[n].force);
+                sys.setNodalMoment(beamNodes[n].node, loads[n].moment);
+            }
+            offset = beamLayout.points.size();
+        }
+        for (std::size_t k = 0; k < plateNodes.size(); ++k) sys.setNodalForce(plateNodes[k], fs[offset + k]);
+        offset += plateNodes.size();
+        if (structure.hasBody) {
+            Vec3 body;
+            for (std::size_t k = offset; k < fs.size(); ++k) body += fs[k];
+            for (int i : bodyNodes) body += nodal[static_cast<std::size_t>(i)];
+            sys.setNodalForce(structure.body, body);
+        }
+    }
+
+    /// Particle-induced velocity at the panel collocation points (particles frozen).
+    std::vector<Vec3> particleVelocityAtPanels() {
+        std::vector<Vec3> v(static_cast<std::size_t>(panels->panelCount()));
+        if (wake.particles().empty()) return v;
+        std::vector<Real> x, y, z;
+        for (int p = 0; p < panels->panelCount(); ++p) {
+            const Vec3 c = panels->centroid(p);
+            x.push_back(c.x);
+            y.push_back(c.y);
+            z.push_back(c.z);
+        }
+        vortex::FieldSamples out;
+        wake.evaluate({x.data(), y.data(), z.data(), x.size()}, vortex::FieldRequest{}, out);
+        for (std::size_t p = 0; p < v.size(); ++p) v[p] = {out.velocity[0][p], out.velocity[1][p], out.velocity[2][p]};
+        return v;
+    }
+
+    /// Velocity of the free stream, the panels and the particles at arbitrary points.
+    void totalVelocity(std::span<const Vec3> points, std::span<Vec3> velocity) {
+        panels->inducedVelocity(points, velocity);
+        if (!wake.particles().empty()) {
+            std::vector<Real> x, y, z;
+            for (const auto& p : points) {
+                x.push_back(p.x);
+                y.push_back(p.y);
+                z.push_back(p.z);
+            }
+            vortex::FieldSamples out;
+            wake.evaluate({x.data(), y.data(), z.data(), x.size()}, vortex::FieldRequest{}, out);
+            for (std::size_t k = 0; k < points.size(); ++k) velocity[k] += Vec3{out.velocity[0][k], out.velocity[1][k], out.velocity[2][k]};
+        }
+        for (auto& v : velocity) v += kase.flow.freeStream;
+    }
+
+    double ribPitchNow(const RibInfo& rib) const {
+        const Vec3 d = structure.system.motion(rib.tip).position - structure.system.motion(rib.root).position;
+        return std::atan2(-d.z, d.x);
+    }
+
+    double meanShedEdge() const {
+        double sum = 0.0;
+        for (const auto& te : surface.mesh.trailingEdge) {
+            sum += norm(nodesNow[static_cast<std::size_t>(te.nodeB)] - nodesNow[static_cast<std::size_t>(te.nodeA)]);
+        }
+        return surface.mesh.trailingEdge.empty() ? kase.geometry.rootChord * 0.05 : sum / static_cast<double>(surface.mesh.trailingEdge.size());
+    }
+
+    const StepRecord& advance() {
+        const auto t0 = Clock::now();
+        StageTimes wall;
+        const double dt = kase.numerics.timeStep;
+        const long n = step + 1;
+        const double t = static_cast<double>(n) * dt;
+        auto& sys = structure.system;
+
+        // 1. Prescribed motions at t: the motor reads φ(t) itself; the heaving root moves the frame.
+        const MotionSample heave = laws.heave(t);
+        heaveNow = heave.value;
+        if (structure.heaveFrame) sys.setGravity(kase.structure.gravity + Vec3{0.0, 0.0, -heave.acceleration});
+
+        // 2.–3. Predictor and coupling iterations. Point forces are reduced to nodal loads with
+        // the moment arms of the accepted state, so the fixed-point map S(F(d)) depends on d alone
+        // (arms from the latest trial would make it depend on the iteration history).
+        stepFrames = currentFrames();
+        std::vector<double> d = coupling->beginStep(n);
+        panel::StepResult result;
+        structure::SolveReport report;
+        std::vector<Vec3> nodes;
+        for (;;) {
+            auto a = Clock::now();
+            nodes = fluidNodes(d);
+            auto b = Clock::now();
+            wall.mapping += seconds(a, b);
+            panels->setNodePositions(nodes);
+            const std::vector<Vec3> panelVelocity = collocationVelocities(dt, n);
+            a = Clock::now();
+            const std::vector<Vec3> external = particleVelocityAtPanels();
+            b = Clock::now();
+            wall.particles += seconds(a, b);
+            panel::StepInput in;
+            in.dt = dt;
+            in.freeStream = kase.flow.freeStream;
+            in.panelVelocity = panelVelocity;
+            in.externalVelocity = external;
+            result = panels->solve(in);
+            const auto c = Clock::now();
+            wall.panels += seconds(b, c);
+            applyLoads(result);
+            const auto e = Clock::now();
+            wall.mapping += seconds(c, e);
+            report = sys.trialStep(t);
+            const auto f = Clock::now();
+            wall.structure += seconds(e, f);
+            const std::vector<double> dTilde = structureDisplacement();
+            d = coupling->iterate(d, dTilde);
+            wall.mapping += seconds(f, Clock::now());
+            if (coupling->stepFinished()) break;
+        }
+        const CouplingStepRecord& crec = coupling->endStep();
+
+        // 4. Accept.
+        auto a = Clock::now();
+        sys.acceptStep();
+        wall.structure += seconds(a, Clock::now());
+
+        StepRecord rec;
+        rec.step = n;
+        rec.time = t;
+        fillLoads(rec, result, collocationVelocities(dt, n));
+        rec.fsiIterations = crec.iterations;
+        rec.fsiResidual = crec.residualNorms.empty() ? 0.0 : crec.residualNorms.back();
+        rec.fsiRelativeResidual = crec.relativeResidualNorms.empty() ? 0.0 : crec.relativeResidualNorms.back();
+        rec.omega = crec.omegas.empty() ? 0.0 : crec.omegas.back();
+        rec.fsiConverged = crec.converged;
+        rec.fsiResiduals = crec.residualNorms;
+        rec.fsiOmegas = crec.omegas;
+        rec.newtonIterations = report.iterations;
+
+        centroidsPrev = centroidsNow;
+        for (int p = 0; p < panels->panelCount(); ++p) centroidsNow[static_cast<std::size_t>(p)] = panels->centroid(p);
+        nodesNow = nodes;
+        lastResult = result;
+        haveResult = true;
+
+        // 5. Wake: convect the panel wake, advance the particles, convert the oldest rows.
+        a = Clock::now();
+        const auto velocityAt = [this](std::span<const Vec3> pts, std::span<Vec3> vel) { totalVelocity(pts, vel); };
+        panels->acceptStep(result, dt, velocityAt);
+        const auto external = [this](Real, const vortex::PointsView& pts, vortex::FieldSamples& out) {
+            std::vector<Vec3> p(pts.count), v(pts.count);
+            for (std::size_t k = 0; k < pts.count; ++k) p[k] = {pts.x[k], pts.y[k], pts.z[k]};
+            panels->inducedVelocity(p, v);
+            for (std::size_t k = 0; k < pts.count; ++k) {
+                out.velocity[0][k] += v[k].x + kase.flow.freeStream.x;
+                out.velocity[1][k] += v[k].y + kase.flow.freeStream.y;
+                out.velocity[2][k] += v[k].z + kase.flow.freeStream.z;
+            }
+        };
+        if (!wake.particles().empty()) wake.step(time, dt, external);
+        if (kase.numerics.particles.diffusion == model::Particles::Diffusion::CoreSpreading) {
+            // Core spreading (Leonard 1980): ε² grows by 2νΔt, the Gaussian's exact viscous decay.
+            for (auto& e : wake.particles().eps()) e = std::sqrt(e * e + 2.0 * kase.flow.kinematicViscosity * dt);
+        }
+        const panel::WakeParticles shed = panels->convertOldestWakeRows(kase.numerics.particles.wakePanelRows,
+                                                                        kase.numerics.particles.coreSizeFactor * meanShedEdge(),
+                                                                        surface.mesh.symmetricAboutY0);
+        vortex::ParticleSet fresh;
+        for (std::size_t k = 0; k < shed.position.size(); ++k) fresh.add(shed.position[k], shed.alpha[k], shed.coreSize[k]);
+        wake.addParticles(fresh);
+        wall.particles += seconds(a, Clock::now());
+        const auto diag = wake.diagnostics();
+        rec.particles = static_cast<long>(wake.particles().size());
+        rec.particlesRemoved = static_cast<long>(diag.removedOutsideBoxLastStep + diag.removedWeakLastStep);
+
+        // 6. Record.
+        rec.motorAngle = laws.flapping(t).value;
+        if (structure.hasMotor) {
+            rec.motorTorque = sys.motorTorque(structure.motor);
+            const double halves = surface.mesh.symmetricAboutY0 ? 2.0 : 1.0;
+            rec.motorPower = halves * rec.motorTorque * laws.flapping(t).rate;
+        }
+        rec.bodyZ = structure.heaveFrame ? heave.value : bodyDisplacement().z;
+        for (std::size_t k = 0; k < trackedNodes.size(); ++k) {
+            const double dz = sys.motion(trackedNodes[k]).position.z - trackedZ0[k].z + (structure.heaveFrame ? heave.value : 0.0);
+            rec.trackedZ.push_back(dz / kase.geometry.rootChord);
+        }
+        for (std::size_t k = 0; k < structure.ribs.size(); ++k) rec.ribPitch.push_back(ribPitchNow(structure.ribs[k]) - ribPitch0[k]);
+
+        step = n;
+        time = t;
+        wall.total = seconds(t0, Clock::now());
+        rec.wall = wall;
+        record = std::move(rec);
+        return record;
+    }
+
+    /// Kinematic velocity of each collocation point at the panels' current positions: BDF2
+    /// from the two accepted steps before (BDF1 in the first step), m/s.
+    std::vector<Vec3> collocationVelocities(double dt, long n) const {
+        std::vector<Vec3> v(static_cast<std::size_t>(panels->panelCount()));
+        for (int p = 0; p < panels->panelCount(); ++p) {
+            const auto ip = static_cast<std::size_t>(p);
+            const Vec3 c = panels->centroid(p);
+            v[ip] = n >= 2 ? (3.0 * c - 4.0 * centroidsNow[ip] + centroidsPrev[ip]) / (2.0 * dt) : (c - centroidsNow[ip]) / dt;
+        }
+        return v;
+    }
+
+    void fillLoads(StepRecord& rec, const panel::StepResult& r, const std::vector<Vec3>& velocity) const {
+        const bool mirrored = surface.mesh.symmetricAboutY0;
+        rec.force = r.forceWithImage;
+        const Vec3 about = structure.hasBody ? structure.bodyPosition0 : Vec3{};
+        rec.moment = panels->moment(r, about, true);
+        double power = 0.0;
+        for (std::size_t p = 0; p < velocity.size(); ++p) power -= dot(r.panelForce[p], velocity[p]);
+        // The mirror image does the same work as the modelled half.
+        rec.inputPower = (mirrored ? 2.0 : 1.0) * power;
+        const double q = 0.5 * ref.density * ref.speed * ref.speed;
+        rec.thrustCoefficient = -rec.force.x / (q * ref.meanChord * ref.span);
+    }
+
+    snapshot::Snapshot makeSnapshot(bool sampleQ, double qSpacing) const {
+        snapshot::Snapshot s;
+        s.time = time;
+        s.step = step;
+        s.caseName = kase.name;
+        s.symmetricAboutY0 = surface.mesh.symmetricAboutY0;
+        s.surface.nodes = nodesNow;
+        s.surface.panels = surface.mesh.panels;
+        if (haveResult) s.surface.cp = lastResult.cp;
+        for (std::size_t i = 0; i < nodesNow.size(); ++i) s.surface.displacement.push_back(nodesNow[i] - nodes0[i]);
+        const auto& ps = wake.particles();
+        for (std::size_t k = 0; k < ps.size(); ++k) {
+            const Vec3 x = ps.position(k);
+            if (s.symmetricAboutY0 && x.y < 0.0) continue;
+            s.particles.position.push_back(x);
+            s.particles.alpha.push_back(ps.strength(k));
+            s.particles.coreRadius.push_back(ps.eps()[k]);
+        }
+        if (sampleQ && !s.particles.position.empty()) {
+            snapshot::NarrowBandOptions o;
+            o.spacing = qSpacing;
+            const auto band = snapshot::planNarrowBand(s.particles, o);
+            auto& solver = wake;
+            const snapshot::VelocityGradientFn gradient = [&solver](std::span<const Vec3> pts, std::span<double> g) {
+                std::vector<Real> x, y, z;
+                for (const auto& p : pts) {
+                    x.push_back(p.x);
+                    y.push_back(p.y);
+                    z.push_back(p.z);
+                }
+                vortex::FieldRequest req;
+                req.velocity = false;
+                req.gradient = true;
+                vortex::FieldSamples out;
+                solver.evaluate({x.data(), y.data(), z.data(), x.size()}, req, out);
+                for (std::size_t k = 0; k < pts.size(); ++k) {
+                    for (int c = 0; c < 9; ++c) g[9 * k + static_cast<std::size_t>(c)] = out.gradient[static_cast<std::size_t>(c)][k];
+                }
+            };
+            s.grid = snapshot::sampleNarrowBand(band, gradient);
+        }
+        return s;
+    }
+};
+
+CoupledSimulation::CoupledSimulation(const model::Case& c) : impl_(std::make_unique<Impl>(c)) {}
+CoupledSimulation::~CoupledSimulation() = default;
+long CoupledSimulation::stepCount() const { return impl_->kase.stepCount(); }
+long CoupledSimulation::step() const { return impl_->step; }
+double CoupledSimulation::time() const { return impl_->time; }
+const RunReference& CoupledSimulation::reference() const { return impl_->ref; }
+const StepRecord& CoupledSimulation::advance() { return impl_->advance(); }
+snapshot::Snapshot CoupledSimulation::snapshot(bool sampleQ, double qSpacing) const {
+    return impl_->makeSnapshot(sampleQ, qSpacing);
+}
+
+}  // namespace mantafsi::coupling

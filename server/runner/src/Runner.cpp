@@ -1,0 +1,351 @@
+#include "mantafsi/runner/Runner.hpp"
+
+#include <omp.h>
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <iomanip>
+#include <set>
+#include <sstream>
+
+#include "mantafsi/caseio/Validation.hpp"
+#include "mantafsi/core/Error.hpp"
+#include "mantafsi/coupling/CoupledSimulation.hpp"
+#include "mantafsi/coupling/Metrics.hpp"
+#include "mantafsi/render/RenderError.hpp"
+#include "mantafsi/render/Renderer.hpp"
+#include "mantafsi/render/SnapshotFile.hpp"
+#include "mantafsi/render/VtkWriter.hpp"
+#include "mantafsi/runner/Provenance.hpp"
+
+namespace mantafsi::runner {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string rfc3339Now() {
+    const std::time_t now = std::time(nullptr);
+    std::tm utc{};
+    gmtime_r(&now, &utc);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &utc);
+    return buf;
+}
+
+/// Writes a file through a temporary name and a rename, so a reader never sees half of it.
+void writeAtomically(const fs::path& path, const std::string& content) {
+    const fs::path tmp = path.string() + ".tmp";
+    {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) throw std::runtime_error("cannot write " + path.filename().string());
+        out << content;
+        out.flush();
+        if (!out) throw std::runtime_error("cannot write " + path.filename().string());
+    }
+    fs::rename(tmp, path);
+}
+
+std::string timeTag(double t) {
+    std::ostringstream os;
+    os << "t" << std::fixed << std::setprecision(3) << t;
+    return os.str();
+}
+
+json vec(const Vec3& v) { return json::array({v.x, v.y, v.z}); }
+
+json averagesJson(const coupling::CycleAverages& a) {
+    json j = {{"from", a.t0}, {"to", a.t1}, {"cycles", a.cycles}, {"meanForce", vec(a.meanForce)},
+              {"thrustCoefficient", a.thrustCoefficient}, {"meanInputPower", a.meanInputPower},
+              {"meanMotorPower", a.meanMotorPower}};
+    j["efficiency"] = a.efficiency ? json(*a.efficiency) : json(nullptr);
+    return j;
+}
+
+json summaryJson(const coupling::RunSummary& s, const coupling::RunReference& ref, bool complete) {
+    json j;
+    j["complete"] = complete;
+    j["steps"] = s.steps;
+    j["endTime"] = s.endTime;
+    j["reference"] = {{"speed", ref.speed}, {"density", ref.density}, {"span", ref.span}, {"meanChord", ref.meanChord},
+                      {"rootChord", ref.rootChord}, {"frequency", ref.frequency}, {"panels", ref.panels},
+                      {"interfacePoints", ref.interfacePoints}};
+    j["lastCycle"] = s.lastCycle ? averagesJson(*s.lastCycle) : json(nullptr);
+    j["allCycles"] = s.allCycles ? averagesJson(*s.allCycles) : json(nullptr);
+    j["thrustCoefficient"] = s.lastCycle ? json(s.lastCycle->thrustCoefficient) : json(nullptr);
+    j["efficiency"] = s.lastCycle && s.lastCycle->efficiency ? json(*s.lastCycle->efficiency) : json(nullptr);
+    j["peakForce"] = vec(s.peakForce);
+    j["heaveAmplitude"] = s.heaveAmplitude;
+    j["tracked"] = json::array();
+    for (const auto& t : s.tracked) j["tracked"].push_back({{"name", t.name}, {"amplitude", t.amplitude}, {"phaseLagDeg", t.phaseLagDeg}});
+    j["ribPitch"] = json::array();
+    for (const auto& t : s.ribPitch) j["ribPitch"].push_back({{"name", t.name}, {"amplitude", t.amplitude}, {"phaseLagDeg", t.phaseLagDeg}});
+    if (s.tipRootAmplitudeRatio) j["tipRootAmplitudeRatio"] = *s.tipRootAmplitudeRatio;
+    if (s.tipPhaseLagDeg) j["tipPhaseLagDeg"] = *s.tipPhaseLagDeg;
+    j["fsi"] = {{"iterationsMean", s.fsiIterationsMean}, {"iterationsMax", s.fsiIterationsMax},
+                {"iterationsTotal", s.fsiIterationsTotal}, {"unconvergedSteps", s.fsiUnconvergedSteps}};
+    j["wallTime"] = {{"panels", s.wall.panels}, {"particles", s.wall.particles}, {"structure", s.wall.structure},
+                     {"mapping", s.wall.mapping}, {"total", s.wall.total}};
+    j["particlesAtEnd"] = s.particlesAtEnd;
+    return j;
+}
+
+/// timeseries.csv: one row per step, SI units in the header.
+std::string timeseriesCsv(const std::vector<coupling::StepRecord>& steps, const coupling::RunReference& ref) {
+    std::ostringstream os;
+    os << std::setprecision(10);
+    os << "step,t_s,Fx_N,Fy_N,Fz_N,Mx_Nm,My_Nm,Mz_Nm,CT,Pin_W,motor_angle_rad,motor_torque_Nm,motor_power_W,body_z_m";
+    for (const auto& n : ref.trackedNames) os << ",dz_" << n << "_per_c";
+    for (const auto& n : ref.ribNames) os << ",pitch_" << n << "_rad";
+    os << ",fsi_iterations,fsi_residual_m,fsi_relative_residual,omega,fsi_converged,newton_iterations,particles,"
+          "wall_panels_s,wall_particles_s,wall_structure_s,wall_mapping_s,wall_total_s\n";
+    for (const auto& r : steps) {
+        os << r.step << ',' << r.time << ',' << r.force.x << ',' << r.force.y << ',' << r.force.z << ',' << r.moment.x << ','
+           << r.moment.y << ',' << r.moment.z << ',' << r.thrustCoefficient << ',' << r.inputPower << ',' << r.motorAngle << ','
+           << r.motorTorque << ',' << r.motorPower << ',' << r.bodyZ;
+        for (double v : r.trackedZ) os << ',' << v;
+        for (double v : r.ribPitch) os << ',' << v;
+        os << ',' << r.fsiIterations << ',' << r.fsiResidual << ',' << r.fsiRelativeResidual << ',' << r.omega << ','
+           << (r.fsiConverged ? 1 : 0) << ',' << r.newtonIterations << ',' << r.particles << ',' << r.wall.panels << ','
+           << r.wall.particles << ',' << r.wall.structure << ',' << r.wall.mapping << ',' << r.wall.total << '\n';
+    }
+    return os.str();
+}
+
+/// timeseries.json: the same columns as arrays.
+json timeseriesJson(const std::vector<coupling::StepRecord>& steps, const coupling::RunReference& ref) {
+    json j;
+    const auto column = [&](const char* name, auto get) {
+        json a = json::array();
+        for (const auto& r : steps) a.push_back(get(r));
+        j[name] = std::move(a);
+    };
+    column("t", [](const auto& r) { return r.time; });
+    column("Fx", [](const auto& r) { return r.force.x; });
+    column("Fy", [](const auto& r) { return r.force.y; });
+    column("Fz", [](const auto& r) { return r.force.z; });
+    column("CT", [](const auto& r) { return r.thrustCoefficient; });
+    column("Pin", [](const auto& r) { return r.inputPower; });
+    column("motorAngle", [](const auto& r) { return r.motorAngle; });
+    column("motorTorque", [](const auto& r) { return r.motorTorque; });
+    column("bodyZ", [](const auto& r) { return r.bodyZ; });
+    column("fsiIterations", [](const auto& r) { return r.fsiIterations; });
+    column("fsiResidual", [](const auto& r) { return r.fsiResidual; });
+    column("omega", [](const auto& r) { return r.omega; });
+    column("particles", [](const auto& r) { return r.particles; });
+    j["tracked"] = json::object();
+    for (std::size_t k = 0; k < ref.trackedNames.size(); ++k) {
+        json a = json::array();
+        for (const auto& r : steps) a.push_back(k < r.trackedZ.size() ? r.trackedZ[k] : 0.0);
+        j["tracked"][ref.trackedNames[k]] = std::move(a);
+    }
+    j["ribPitch"] = json::object();
+    for (std::size_t k = 0; k < ref.ribNames.size(); ++k) {
+        json a = json::array();
+        for (const auto& r : steps) a.push_back(k < r.ribPitch.size() ? r.ribPitch[k] : 0.0);
+        j["ribPitch"][ref.ribNames[k]] = std::move(a);
+    }
+    j["units"] = {{"t", "s"}, {"Fx", "N"}, {"Fy", "N"}, {"Fz", "N"}, {"CT", "1"}, {"Pin", "W"}, {"motorAngle", "rad"},
+                  {"motorTorque", "N m"}, {"bodyZ", "m"}, {"tracked", "root chords"}, {"ribPitch", "rad"},
+                  {"fsiResidual", "m"}};
+    return j;
+}
+
+/// Renders and exports the snapshots requested at the current step.
+class SnapshotWriter {
+public:
+    SnapshotWriter(const model::Case& c, const fs::path& dir, std::vector<Artifact>& artifacts)
+        : case_(c), dir_(dir), artifacts_(artifacts) {
+        const long steps = c.stepCount();
+        for (double t : c.outputs.snapshotTimes) {
+            const long n = std::clamp<long>(std::lround(t / c.numerics.timeStep), 1, steps);
+            steps_.insert(n);
+        }
+        for (const auto& img : c.outputs.images) {
+            for (const auto& l : img.layers) needQ_ |= l == "q" || l == "slice";
+        }
+        needQ_ |= c.outputs.vtk;
+    }
+
+    bool wants(long step) const { return steps_.count(step) > 0; }
+
+    void write(const coupling::CoupledSimulation& sim, const ProgressCallback& progress, Progress p) {
+        p.stage = "snapshot";
+        if (progress) progress(p);
+        const snapshot::Snapshot s = sim.snapshot(needQ_, case_.outputs.qGridSpacing);
+        const std::string tag = timeTag(s.time);
+        const std::string snapName = "snapshot-" + tag + ".mfsnap";
+        render::writeSnapshotFile(dir_ / snapName, s);
+        artifacts_.push_back({snapName, "application/octet-stream", "snapshot"});
+        if (case_.outputs.vtk) {
+            for (const auto& e : render::writeVtkFiles(s, dir_, "vtk-" + tag)) {
+                pvd_.push_back(e);
+                artifacts_.push_back({e.file, "application/xml", "vtk"});
+            }
+            std::ostringstream os;
+            render::writePvd(os, pvd_);
+            writeAtomically(dir_ / "result.pvd", os.str());
+            if (!pvdListed_) {
+                artifacts_.push_back({"result.pvd", "application/xml", "vtk"});
+                pvdListed_ = true;
+            }
+        }
+        for (const auto& img : case_.outputs.images) {
+            render::RenderOptions o;
+            o.width = img.width;
+            o.height = img.height;
+            o.qIso = img.q;
+            o.view = render::parseViewPreset(img.view).value_or(render::ViewPreset::Iso);
+            o.layers = 0;
+            for (const auto& l : img.layers) o.layers |= l == "body" ? render::kLayerSurface : render::parseLayers(l);
+            if ((o.layers & (render::kLayerQ | render::kLayerSlice)) && !s.grid) {
+                // No particles yet, so no vortex structures to show: draw what exists.
+                o.layers &= ~(render::kLayerQ | render::kLayerSlice);
+                if (o.layers == 0) o.layers = render::kLayerSurface;
+            }
+            if ((o.layers & render::kLayerParticles) && s.particles.position.empty()) {
+                o.layers &= ~render::kLayerParticles;
+                if (o.layers == 0) o.layers = render::kLayerSurface;
+            }
+            const std::string name = "image-" + img.name + "-" + tag + ".png";
+            render::writePng(render::renderSnapshot(s, o), dir_ / name);
+            artifacts_.push_back({name, "image/png", "image"});
+        }
+    }
+
+private:
+    const model::Case& case_;
+    fs::path dir_;
+    std::vector<Artifact>& artifacts_;
+    std::set<long> steps_;
+    bool needQ_ = false;
+    std::vector<render::PvdEntry> pvd_;
+    bool pvdListed_ = false;
+};
+
+}  // namespace
+
+Outcome runCase(const json& normalizedCase, const fs::path& outDir, const Options& options, const ProgressCallback& progress,
+                const std::atomic<bool>& cancel) {
+    Outcome out;
+    const auto started = Clock::now();
+    const std::string startedAt = rfc3339Now();
+    std::vector<coupling::StepRecord> records;
+    std::optional<coupling::CoupledSimulation> sim;
+    bool complete = false;
+
+    const int threads = options.threads > 0 ? options.threads : normalizedCase["numerics"].value("threads", 0);
+    if (threads > 0) omp_set_num_threads(threads);
+
+    const auto finish = [&](const std::string& statusName) {
+        // Partial or complete: write what exists, and say which.
+        try {
+            json prov = provenance(normalizedCase);
+            prov["threads"] = threads > 0 ? threads : omp_get_max_threads();
+            prov["started"] = startedAt;
+            prov["finished"] = rfc3339Now();
+            prov["wallSeconds"] = std::chrono::duration<double>(Clock::now() - started).count();
+            prov["status"] = statusName;
+            writeAtomically(outDir / "provenance.json", prov.dump(2) + "\n");
+            out.artifacts.push_back({"provenance.json", "application/json", "provenance"});
+            if (sim) {
+                writeAtomically(outDir / "timeseries.csv", timeseriesCsv(records, sim->reference()));
+                out.artifacts.push_back({"timeseries.csv", "text/csv", "timeseries"});
+                writeAtomically(outDir / "timeseries.json", timeseriesJson(records, sim->reference()).dump() + "\n");
+                out.artifacts.push_back({"timeseries.json", "application/json", "timeseries"});
+                const bool heaving = normalizedCase["motion"]["kind"] == "heave";
+                out.summary = summaryJson(coupling::summarize(records, sim->reference(), heaving), sim->reference(), complete);
+            } else {
+                out.summary = {{"complete", false}, {"steps", 0}};
+            }
+            out.summary["status"] = statusName;
+            out.summary["caseName"] = normalizedCase["name"];
+            if (!out.failureKind.empty()) out.summary["failure"] = {{"kind", out.failureKind}, {"message", out.message}, {"step", out.failedStep}};
+            writeAtomically(outDir / "summary.json", out.summary.dump(2) + "\n");
+            out.artifacts.push_back({"summary.json", "application/json", "summary"});
+        } catch (const std::exception& e) {
+            out.status = Outcome::Status::Failed;
+            out.failureKind = "io-error";
+            out.message = std::string("could not write the results: ") + e.what();
+        }
+    };
+
+    try {
+        fs::create_directories(outDir);
+        writeAtomically(outDir / "case.json", normalizedCase.dump(2) + "\n");
+        out.artifacts.push_back({"case.json", "application/json", "provenance"});
+
+        Progress p;
+        p.stage = "building";
+        if (progress) progress(p);
+        const model::Case c = caseio::toCaseModel(normalizedCase);
+        sim.emplace(c);
+        SnapshotWriter snapshots(c, outDir, out.artifacts);
+        p.steps = sim->stepCount();
+        p.stage = "time loop";
+        if (progress) progress(p);
+        const auto loopStart = Clock::now();
+        while (sim->step() < sim->stepCount()) {
+            if (cancel.load()) {
+                out.status = Outcome::Status::Cancelled;
+                out.failureKind = failureKindName(FailureKind::Cancelled);
+                out.message = "stopped on request after step " + std::to_string(sim->step());
+                break;
+            }
+            const double elapsed = std::chrono::duration<double>(Clock::now() - started).count();
+            if (options.wallTimeLimitSeconds > 0.0 && elapsed > options.wallTimeLimitSeconds) {
+                throw NumericalError(FailureKind::WallTimeExceeded,
+                                     "the run exceeded its wall-time limit of " + std::to_string(options.wallTimeLimitSeconds) + " s",
+                                     sim->step());
+            }
+            const coupling::StepRecord& r = sim->advance();
+            records.push_back(r);
+            const double loopElapsed = std::chrono::duration<double>(Clock::now() - loopStart).count();
+            p.step = sim->step();
+            p.fraction = static_cast<double>(p.step) / static_cast<double>(p.steps);
+            p.simulatedTime = r.time;
+            p.particles = r.particles;
+            p.fsiIterations = r.fsiIterations;
+            p.etaSeconds = loopElapsed / static_cast<double>(p.step) * static_cast<double>(p.steps - p.step);
+            if (snapshots.wants(p.step)) snapshots.write(*sim, progress, p);
+            p.stage = "time loop";
+            if (progress) progress(p);
+        }
+        complete = out.status == Outcome::Status::Completed;
+    } catch (const NumericalError& e) {
+        out.status = e.kind() == FailureKind::Cancelled ? Outcome::Status::Cancelled : Outcome::Status::Failed;
+        out.failureKind = failureKindName(e.kind());
+        out.message = e.what();
+        out.failedStep = e.step() >= 0 ? e.step() : (sim ? sim->step() + 1 : -1);
+    } catch (const render::RenderError& e) {
+        out.status = Outcome::Status::Failed;
+        out.failureKind = "render-failed";
+        out.message = e.what();
+    } catch (const std::exception& e) {
+        // Anything else is a bug or a resource problem; the message stays generic for users
+        // (no internal paths), the detail goes to the run's log.
+        out.status = Outcome::Status::Failed;
+        out.failureKind = "internal-error";
+        out.message = std::string("internal error: ") + e.what();
+    }
+    const char* statusName = out.status == Outcome::Status::Completed ? "successful"
+                             : out.status == Outcome::Status::Cancelled ? "dismissed"
+                                                                         : "failed";
+    finish(statusName);
+    if (progress) {
+        Progress p;
+        p.stage = "done";
+        p.fraction = complete ? 1.0 : (sim && sim->stepCount() ? static_cast<double>(sim->step()) / sim->stepCount() : 0.0);
+        p.step = sim ? sim->step() : 0;
+        p.steps = sim ? sim->stepCount() : 0;
+        progress(p);
+    }
+    return out;
+}
+
+}  // namespace mantafsi::runner

@@ -89,13 +89,12 @@ struct Passes {
 TEST(VortexLeapfrog, TwoPassThroughsMatchTheReducedRingModel) {
     const Real sigma = 0.1;
     // Resolution that survives the deformation (no remeshing): the large ring shrinks to R ~ 0.5,
-    // so its cross-section spreads by sqrt(2); a finer lattice keeps its particles overlapping. The
-    // small ring grows to R ~ 1: it gets the large ring's azimuthal resolution.
+    // so its cross-section spreads by sqrt(2); a finer lattice keeps its particles overlapping.
+    // (The small ring's azimuthal resolution, doubled, changed the pass-through times by < 0.5 %.)
     testing::CoreDiscretisation coreLarge;
     coreLarge.spacingOverEps = 0.6;
-    testing::CoreDiscretisation core;
-    core.stationRadius = 1.0;
-    // N ~ 3800 thin rings: the direct sum is faster than the FMM here and keeps sum alpha exact.
+    const testing::CoreDiscretisation core;
+    // N ~ 3200 thin rings: the direct sum is faster than the FMM here and keeps sum alpha exact.
     VortexSolverOptions opt;
     opt.fast.directBelowPairs = 1e12;
     VortexSolver solver(opt);
@@ -109,7 +108,7 @@ TEST(VortexLeapfrog, TwoPassThroughsMatchTheReducedRingModel) {
     // A quarter of the cores' turnover time 4 pi^2 sigma^2 / Gamma; halving it moved the
     // pass-through times by < 0.5 % at the coarser resolution.
     const Real dt = 0.1;
-    const Real tEnd = 9.5;  // the model's second pass-through is at t ~ 8.3
+    const Real tEnd = 8.8;  // the model's second pass-through is at t ~ 8.35
     const Real impulse0 = solver.diagnostics().linearImpulse.z;
     const int steps = static_cast<int>(std::lround(tEnd / dt));
     Passes sim;

@@ -30,17 +30,14 @@ struct CoreDiscretisation {
     Real spacingOverEps = 0.875;           ///< Cross-section lattice spacing h / eps.
     Real azimuthalSpacingOverEps = 0.875;  ///< Arc spacing of the stations / eps.
     Real truncation = 2.5;
-    /// Azimuthal stations are spaced ~h at this radius when it exceeds R (a ring that will grow
-    /// keeps its particles overlapping).
-    Real stationRadius = 0.0;
 };
 
 inline Real addRing(ParticleSet& p, const RingSpec& ring, const CoreDiscretisation& d = {}) {
     const Real eps = d.epsOverSigma * ring.sigma;
     const Real sigma0 = std::sqrt(ring.sigma * ring.sigma - eps * eps);
     const Real h = d.spacingOverEps * eps;
-    const int stations = static_cast<int>(std::ceil(
-        2.0 * M_PI * std::fmax(ring.radius, d.stationRadius) / (d.azimuthalSpacingOverEps * eps)));
+    const int stations =
+        static_cast<int>(std::ceil(2.0 * M_PI * ring.radius / (d.azimuthalSpacingOverEps * eps)));
     const Real dtheta = 2.0 * M_PI / stations;
     const int m = static_cast<int>(std::floor(d.truncation * sigma0 / h));
     Real weightSum = 0.0;

@@ -1,0 +1,12 @@
+#include "ServiceCommands.hpp"
+
+#include "mantafsi/runner/Runner.hpp"
+#include "mantafsi/service/ServiceCli.hpp"
+
+namespace mantafsi::cli {
+
+void registerServiceCommands(CLI::App& app, int& exitCode) {
+    service::addServiceCommands(app, &runner::runCase, exitCode);
+}
+
+}  // namespace mantafsi::cli

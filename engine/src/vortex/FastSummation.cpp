@@ -656,20 +656,38 @@ void FastSummation::run(const SourcesView& src,
 #pragma omp parallel reduction(+ : nearPairs)
     {
         std::vector<Real> mono(nc);
+        std::vector<std::pair<std::size_t, std::size_t>> ranges;
 #pragma omp for schedule(dynamic, 4)
         for (std::ptrdiff_t q = 0; q < nLeaves; ++q) {
             const int a = tTree.leaves[q];
             const Cell& A = tTree.cells[a];
             const Real* L = hasLocal[a] ? &localExp[static_cast<std::size_t>(a) * 3 * nc] : nullptr;
+            // Near-field source cells are mostly neighbours in the sorted order: coalesce them into
+            // few long ranges, so the SIMD kernel runs long loops (short ones pay the reduction
+            // tail).
+            ranges.clear();
+            for (std::size_t e = p2p.start[a]; e < p2p.start[a + 1]; ++e) {
+                const Cell& B = sTree.cells[p2p.item[e]];
+                ranges.emplace_back(B.begin, B.end);
+            }
+            std::sort(ranges.begin(), ranges.end());
+            std::size_t merged = 0;
+            for (std::size_t e = 0; e < ranges.size(); ++e) {
+                if (merged > 0 && ranges[merged - 1].second == ranges[e].first) {
+                    ranges[merged - 1].second = ranges[e].second;
+                } else {
+                    ranges[merged++] = ranges[e];
+                }
+            }
+            ranges.resize(merged);
             for (std::size_t k = A.begin; k < A.end; ++k) {
                 const Real px = tTree.x[k];
                 const Real py = tTree.y[k];
                 const Real pz = tTree.z[k];
                 detail::TargetSums acc;
-                for (std::size_t e = p2p.start[a]; e < p2p.start[a + 1]; ++e) {
-                    const Cell& B = sTree.cells[p2p.item[e]];
-                    detail::p2pRequest(request, ps, B.begin, B.end, px, py, pz, acc);
-                    nearPairs += static_cast<double>(B.end - B.begin);
+                for (const auto& [jb, je] : ranges) {
+                    detail::p2pRequest(request, ps, jb, je, px, py, pz, acc);
+                    nearPairs += static_cast<double>(je - jb);
                 }
                 if (L) {
                     T.monomials(px - A.c[0], py - A.c[1], pz - A.c[2], mono.data());
@@ -707,11 +725,10 @@ void FastSummation::run(const SourcesView& src,
                     Real dd[3] = {0, 0, 0};
                     const auto& P = *self;
                     const std::size_t i = orig;
-                    for (std::size_t e = p2p.start[a]; e < p2p.start[a + 1]; ++e) {
-                        const Cell& B = sTree.cells[p2p.item[e]];
+                    for (const auto& [jb, je] : ranges) {
                         detail::psePair(ps.x.data(), ps.y.data(), ps.z.data(), ps.ax.data(),
                                         ps.ay.data(), ps.az.data(), ps.eps.data(),
-                                        sortedVolume.data(), B.begin, B.end, px, py, pz, P.ax()[i],
+                                        sortedVolume.data(), jb, je, px, py, pz, P.ax()[i],
                                         P.ay()[i], P.az()[i], P.volume()[i], P.eps()[i], dd);
                     }
                     (*dax)[i] += nu * dd[0];

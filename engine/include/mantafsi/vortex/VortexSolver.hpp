@@ -2,6 +2,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <vector>
 
 #include "mantafsi/core/Real.hpp"
 #include "mantafsi/snapshot/Vec3.hpp"

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "mantafsi/core/Error.hpp"
+#include "mantafsi/coupling/MotionLaws.hpp"
 
 namespace mantafsi::coupling {
 
@@ -188,6 +189,14 @@ BuiltStructure buildStructure(const model::Case& c, std::function<double(double)
         const auto node = out.nodeOf.at(s.motor->node);
         out.motor = sys.addMotor(bodies.at(s.motor->body), node, casePosition(s, s.motor->node), s.motor->axis, std::move(phi));
         out.hasMotor = true;
+        // The SPEC §6 law as written has φ'(0) = ½ φ₀ ω: start the fin turning at that rate
+        // about the motor axis, so the initial state satisfies the motor's velocity constraint.
+        const double rate0 = MotionLaws(c.motion).flapping(0.0).rate;
+        if (rate0 != 0.0) {
+            const Vec3 omega = rate0 * s.motor->axis;
+            const Vec3 hinge = casePosition(s, s.motor->node);
+            for (const auto& [id, handle] : out.nodeOf) sys.setVelocity(handle, cross(omega, casePosition(s, id) - hinge), omega);
+        }
     } else if (s.motor) {
         // A static or heaving case keeps the fin at its rest angle.
         out.motor = sys.addMotor(bodies.at(s.motor->body), out.nodeOf.at(s.motor->node), casePosition(s, s.motor->node),

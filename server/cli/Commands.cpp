@@ -4,6 +4,10 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <filesystem>
+#include <iomanip>
+#include <mutex>
+#include <thread>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -14,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mantafsi/caseio/Presets.hpp"
+#include "mantafsi/caseio/Sweep.hpp"
 #include "mantafsi/caseio/Validation.hpp"
 #include "mantafsi/render/RenderError.hpp"
 #include "mantafsi/render/Renderer.hpp"
@@ -191,6 +196,164 @@ int commandRun(const std::string& caseArg, const std::string& outDir, int thread
     return kExitRunFailed;
 }
 
+/// A --vary value list "P=v1,v2,…": each value is JSON if it parses (numbers, true, "x"), else a string.
+bool parseVary(const std::string& spec, std::string& pointer, nlohmann::json& values, std::string& error) {
+    const auto eq = spec.find('=');
+    if (eq == std::string::npos || eq == 0 || spec[0] != '/') {
+        error = "--vary needs POINTER=v1,v2,… with a JSON pointer such as /structure/stiffnessFactor, got '" + spec + "'";
+        return false;
+    }
+    pointer = spec.substr(0, eq);
+    values = nlohmann::json::array();
+    std::stringstream list(spec.substr(eq + 1));
+    for (std::string item; std::getline(list, item, ',');) {
+        const auto parsed = nlohmann::json::parse(item, nullptr, false);
+        values.push_back(parsed.is_discarded() ? nlohmann::json(item) : parsed);
+    }
+    if (values.empty()) {
+        error = "--vary " + pointer + " has no values";
+        return false;
+    }
+    return true;
+}
+
+std::string csvCell(const nlohmann::json& v) {
+    if (v.is_null()) return "";
+    if (v.is_string()) return v.get<std::string>();
+    return v.dump();
+}
+
+int commandSweep(const std::string& baseArg, const std::vector<std::string>& varySpecs, const std::string& sweepFile,
+                 const std::string& outDir, int parallel, bool quiet) {
+    nlohmann::json sweep;
+    std::string text, error;
+    if (!sweepFile.empty()) {
+        if (!readCaseText(sweepFile, text, error)) {
+            std::cerr << "mantafsi: " << error << '\n';
+            return kExitIo;
+        }
+        sweep = nlohmann::json::parse(text, nullptr, false);
+        if (sweep.is_discarded()) {
+            std::cerr << "mantafsi: " << sweepFile << " is not valid JSON\n";
+            return kExitInvalidCase;
+        }
+        // The base may name a preset instead of spelling the case out.
+        if (sweep.contains("base") && sweep["base"].is_string()) {
+            if (!readCaseText(sweep["base"].get<std::string>(), text, error)) {
+                std::cerr << "mantafsi: /base: " << error << '\n';
+                return kExitInvalidCase;
+            }
+            sweep["base"] = nlohmann::json::parse(text, nullptr, false);
+        }
+    } else {
+        if (baseArg.empty() || varySpecs.empty()) {
+            std::cerr << "mantafsi: give BASE and at least one --vary POINTER=v1,v2,… (or --file SWEEP.json)\n";
+            return kExitUsage;
+        }
+        if (!readCaseText(baseArg, text, error)) {
+            std::cerr << "mantafsi: " << error << '\n';
+            return kExitIo;
+        }
+        sweep["base"] = nlohmann::json::parse(text, nullptr, false);
+        sweep["vary"] = nlohmann::json::object();
+        for (const auto& spec : varySpecs) {
+            std::string pointer;
+            nlohmann::json values;
+            if (!parseVary(spec, pointer, values, error)) {
+                std::cerr << "mantafsi: " << error << '\n';
+                return kExitUsage;
+            }
+            sweep["vary"][pointer] = values;
+        }
+    }
+    constexpr std::size_t kMaxCases = 10000;
+    const auto expansion = caseio::expandSweep(sweep, kMaxCases);
+    if (!expansion.errors.empty()) {
+        for (const auto& e : expansion.errors) std::cerr << (e.pointer.empty() ? "(sweep)" : e.pointer) << ": " << e.message << '\n';
+        return kExitInvalidCase;
+    }
+    // Every case is validated before any runs: a sweep is all valid or not started.
+    std::vector<nlohmann::json> normalized(expansion.cases.size());
+    bool allValid = true;
+    for (std::size_t i = 0; i < expansion.cases.size(); ++i) {
+        const auto report = caseio::validateCase(expansion.cases[i].document, caseio::ValidationLimits{}, &normalized[i]);
+        for (const auto& e : report.errors) {
+            std::cerr << "case " << i << ": " << (e.pointer.empty() ? "(document)" : e.pointer) << ": " << e.message << '\n';
+            allValid = false;
+        }
+    }
+    if (!allValid) return kExitInvalidCase;
+
+    std::signal(SIGINT, onStopSignal);
+    std::signal(SIGTERM, onStopSignal);
+    const std::size_t n = expansion.cases.size();
+    const int workers = std::max(1, std::min<int>(parallel, static_cast<int>(n)));
+    const int hw = std::max(1u, std::thread::hardware_concurrency());
+    // Cores are shared: each of the parallel cases gets an equal part of them.
+    const int threadsPerCase = std::max(1, hw / workers);
+    std::vector<runner::Outcome> outcomes(n);
+    std::mutex lock;
+    std::size_t next = 0, done = 0;
+    const auto caseDir = [&](std::size_t i) {
+        std::ostringstream os;
+        os << "case-" << std::setw(3) << std::setfill('0') << i;
+        return os.str();
+    };
+    if (!quiet) std::fprintf(stderr, "sweep: %zu cases, %d at a time, %d threads each\n", n, workers, threadsPerCase);
+    const auto work = [&] {
+        for (;;) {
+            std::size_t i;
+            {
+                std::lock_guard<std::mutex> g(lock);
+                if (next >= n || gStopRequested.load()) return;
+                i = next++;
+            }
+            runner::Options o;
+            o.threads = threadsPerCase;
+            auto outcome = runner::runCase(normalized[i], std::filesystem::path(outDir) / caseDir(i), o, {}, gStopRequested);
+            std::lock_guard<std::mutex> g(lock);
+            ++done;
+            if (!quiet) {
+                std::string params;
+                for (const auto& [p, v] : expansion.cases[i].parameters) params += " " + p + "=" + csvCell(v);
+                const char* status = outcome.status == runner::Outcome::Status::Completed ? "successful"
+                                     : outcome.status == runner::Outcome::Status::Cancelled ? "dismissed" : "failed";
+                std::fprintf(stderr, "[%zu/%zu] %s%s: %s\n", done, n, caseDir(i).c_str(), params.c_str(), status);
+            }
+            outcomes[i] = std::move(outcome);
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int w = 0; w < workers; ++w) pool.emplace_back(work);
+    for (auto& t : pool) t.join();
+
+    std::ostringstream csv;
+    csv << std::setprecision(10) << "case";
+    for (const auto& a : expansion.axes) csv << ',' << a;
+    csv << ",status,CT,efficiency,CT_all_cycles,efficiency_all_cycles,heave_amplitude_m,fsi_iterations_mean,fsi_iterations_max,"
+           "fsi_unconverged_steps,wall_s,failure\n";
+    bool allOk = true;
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto& o = outcomes[i];
+        const auto& s = o.summary;
+        csv << caseDir(i);
+        for (const auto& [p, v] : expansion.cases[i].parameters) csv << ',' << csvCell(v);
+        const auto get = [&](const nlohmann::json& j, const char* k) { return j.is_object() && j.contains(k) ? j[k] : nlohmann::json(); };
+        const nlohmann::json all = get(s, "allCycles");
+        const nlohmann::json fsi = get(s, "fsi");
+        csv << ',' << csvCell(get(s, "status")) << ',' << csvCell(get(s, "thrustCoefficient")) << ',' << csvCell(get(s, "efficiency")) << ','
+            << csvCell(get(all, "thrustCoefficient")) << ',' << csvCell(get(all, "efficiency")) << ',' << csvCell(get(s, "heaveAmplitude"))
+            << ',' << csvCell(get(fsi, "iterationsMean")) << ',' << csvCell(get(fsi, "iterationsMax")) << ','
+            << csvCell(get(fsi, "unconvergedSteps")) << ',' << csvCell(get(get(s, "wallTime"), "total")) << ',' << o.failureKind << '\n';
+        allOk &= o.status == runner::Outcome::Status::Completed;
+    }
+    std::filesystem::create_directories(outDir);
+    std::ofstream(std::filesystem::path(outDir) / "sweep.csv") << csv.str();
+    std::cout << "sweep: " << n << " cases; table in " << (std::filesystem::path(outDir) / "sweep.csv").string() << '\n';
+    if (gStopRequested.load()) return kExitInterrupted;
+    return allOk ? kExitOk : kExitRunFailed;
+}
+
 int commandRender(const std::string& snapshotPath, const std::string& out, const std::string& view, const std::string& layers,
                   int width, int height, double q) {
     render::RenderOptions o;
@@ -246,6 +409,17 @@ int runCommandLine(int argc, char** argv) {
                 "vtk-*.vtu/.vtp/.vti and result.pvd. Ctrl-C stops after the current step and keeps a consistent result "
                 "marked incomplete.");
 
+    std::string sweepBase, sweepFile, sweepOut;
+    std::vector<std::string> varySpecs;
+    int parallel = 1;
+    auto* sweepCmd = app.add_subcommand("sweep", "Run the product of parameter values (a study) and tabulate the results");
+    sweepCmd->add_option("BASE", sweepBase, "Base case file or preset:NAME");
+    sweepCmd->add_option("--vary", varySpecs, "POINTER=v1,v2,… (repeatable; the product of all lists is run)");
+    sweepCmd->add_option("--file", sweepFile, "Sweep file {\"base\": CASE or \"preset:NAME\", \"vary\": {…} or \"cases\": […]}");
+    sweepCmd->add_option("--out", sweepOut, "Output directory: case-NNN/ per case and sweep.csv")->required();
+    sweepCmd->add_option("--parallel", parallel, "Cases run at once (the cores are split among them)")->check(CLI::Range(1, 64));
+    sweepCmd->add_flag("--quiet", quiet, "No progress lines");
+
     std::string snapshotPath, pngPath, view = "iso", layers = "surface,particles";
     int width = 1024, height = 768;
     double qIso = 1.0;
@@ -271,6 +445,7 @@ int runCommandLine(int argc, char** argv) {
         if (*validate) return commandValidate(caseArg, asJson);
         if (*presetsCmd) return commandPresets(presetName);
         if (*run) return commandRun(runCase, outDir, threads, quiet);
+        if (*sweepCmd) return commandSweep(sweepBase, varySpecs, sweepFile, sweepOut, parallel, quiet);
         if (*renderCmd) return commandRender(snapshotPath, pngPath, view, layers, width, height, qIso);
         if (*schemaCmd) {
             std::cout << caseio::caseSchemaText();

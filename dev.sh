@@ -13,6 +13,8 @@ PRESET=${MANTAFSI_PRESET:-release}
 JOBS=${MANTAFSI_JOBS:-$(nproc 2>/dev/null || echo 2)}
 DATA_DIR=${MANTAFSI_DATA_DIR:-$ROOT/var}
 BUILD_DIR=$ROOT/build/$PRESET
+# ccache keys on paths relative to the checkout, so another clone (CI) reuses this cache.
+export CCACHE_BASEDIR=$ROOT CCACHE_NOHASHDIR=true
 
 log() { printf '[dev.sh] %s\n' "$*" >&2; }
 

@@ -114,6 +114,10 @@ struct CoupledSimulation::Impl {
         panel::PanelOptions po;
         po.density = c.flow.density;
         po.wakeDirection = normalized(c.flow.freeStream);
+        // The panel wake's edges act on the particles, which are Gaussian blobs of core ε: the
+        // same smoothing length on the doublet edges keeps a particle passing close to an edge
+        // from being flung away by the edge's 1/r singularity.
+        po.edgeCoreRadius = std::max(po.edgeCoreRadius, 0.5 * c.numerics.particles.coreSizeFactor * meanTrailingEdgeSpacing());
         panels.emplace(surface.mesh, po);
 
         nodes0 = surface.mesh.nodes;
@@ -313,6 +317,15 @@ struct CoupledSimulation::Impl {
     double ribPitchNow(const RibInfo& rib) const {
         const Vec3 d = structure.system.motion(rib.tip).position - structure.system.motion(rib.root).position;
         return std::atan2(-d.z, d.x);
+    }
+
+    /// Mean length of the trailing-edge segments in the reference configuration, m.
+    double meanTrailingEdgeSpacing() const {
+        double sum = 0.0;
+        for (const auto& te : surface.mesh.trailingEdge) {
+            sum += norm(surface.mesh.nodes[static_cast<std::size_t>(te.nodeB)] - surface.mesh.nodes[static_cast<std::size_t>(te.nodeA)]);
+        }
+        return surface.mesh.trailingEdge.empty() ? 0.05 * kase.geometry.rootChord : sum / static_cast<double>(surface.mesh.trailingEdge.size());
     }
 
     double meanShedEdge() const {

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # mantafsi developer entry point. Run from the repository root:
-#   ./dev.sh run     install missing packages, build the release preset, start mantafsi
+#   ./dev.sh run     install missing packages, build the release preset, start the service
+#                    (mantafsi serve on 127.0.0.1:8080, data in ./var; extra arguments go to serve)
 #   ./dev.sh test    install missing packages, build, run every test suite, print a summary
 #   ./dev.sh bench   build and run the benchmarks (bench/), not part of the tests
 #   ./dev.sh setup [STAGES]   only install the missing Debian packages (default: build,runtime,test)
-# Settings (environment): MANTAFSI_PRESET (release), MANTAFSI_JOBS (nproc), MANTAFSI_DATA_DIR (./var).
+# Settings (environment): MANTAFSI_PRESET (release), MANTAFSI_JOBS (nproc), MANTAFSI_DATA_DIR (./var),
+# MANTAFSI_HOST (127.0.0.1), MANTAFSI_PORT (8080).
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")"
@@ -12,6 +14,8 @@ ROOT=$(pwd)
 PRESET=${MANTAFSI_PRESET:-release}
 JOBS=${MANTAFSI_JOBS:-$(nproc 2>/dev/null || echo 2)}
 DATA_DIR=${MANTAFSI_DATA_DIR:-$ROOT/var}
+HOST=${MANTAFSI_HOST:-127.0.0.1}
+PORT=${MANTAFSI_PORT:-8080}
 BUILD_DIR=$ROOT/build/$PRESET
 # ccache keys on paths relative to the checkout, so another clone (CI) reuses this cache.
 export CCACHE_BASEDIR=$ROOT CCACHE_NOHASHDIR=true
@@ -59,8 +63,8 @@ cmd_run() {
     setup build,runtime
     build --target mantafsi
     mkdir -p "$DATA_DIR"
-    log "running the smoke preset with the CLI into $DATA_DIR/runs/smoke"
-    exec "$BUILD_DIR/server/mantafsi" run preset:smoke --out "$DATA_DIR/runs/smoke" "$@"
+    log "starting the service on http://$HOST:$PORT/ with its data (SQLite, results, token) in $DATA_DIR"
+    exec "$BUILD_DIR/server/mantafsi" serve --host "$HOST" --port "$PORT" --data-dir "$DATA_DIR" "$@"
 }
 
 cmd_test() {
@@ -100,5 +104,5 @@ case ${1:-} in
     test) shift; cmd_test "$@" ;;
     bench) shift; cmd_bench "$@" ;;
     setup) shift; setup "${1:-build,runtime,test}" ;;
-    *) sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
+    *) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
 esac

@@ -64,6 +64,9 @@ void addServiceCommands(CLI::App& app, jobs::Executor executor, int& exitCode) {
         ->capture_default_str();
     serve->add_option("--retention-days", config->retentionDays, "Days finished jobs are kept (0 = forever)")
         ->capture_default_str();
+    serve->add_option("--retention-interval", config->retentionCheckSeconds, "Seconds between retention passes")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
     serve->add_option("--max-connections", l.maxConnections, "Open connections at most")->capture_default_str();
     serve->callback([config, dataDir, staticDir, executor, &exitCode] {
         config->dataDir = *dataDir;

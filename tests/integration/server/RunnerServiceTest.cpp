@@ -66,7 +66,7 @@ TEST_F(RealSolver, SmokeCaseRunsToSuccessfulWithEveryArtifactDownloadable) {
 
 TEST_F(RealSolver, SweepOfSixSmokeCasesWithMaxParallelTwo) {
     json sweep = {{"base", json::parse(smoke_)},
-                  {"vary", {{"/motion/frequency", {0.3, 0.4, 0.5}}, {"/structure/bodyFreedom", {"fixed", "free"}}}},
+                  {"vary", {{"/motion/frequency", {0.3, 0.4, 0.5}}, {"/structure/bodyFreedom", {"fixed", "free-z"}}}},
                   {"maxParallel", 2}};
     const auto r = client_->postJson("/sweeps", sweep.dump());
     ASSERT_EQ(r.status, 201) << r.body;

@@ -514,16 +514,57 @@ TEST_F(Service, SigtermDrainsRefusesNewJobsAndRequeuesTheRunningOne) {
         std::this_thread::sleep_for(10ms);
     }
     ASSERT_EQ(client_->get("/jobs/" + id).json()["status"], "running") << server_->output();
+    // Signal right after a step began, so the drain lasts most of a step (1 s here).
+    const std::string before = client_->get("/jobs/" + id).json()["message"];
+    for (int i = 0; i < 300 && client_->get("/jobs/" + id).json()["message"] == before; ++i) {
+        std::this_thread::sleep_for(5ms);
+    }
     std::thread stopper([&] { EXPECT_EQ(server_->terminate(), 0); });
-    std::this_thread::sleep_for(200ms);
-    const auto refused = client_->postJson("/jobs", smoke_);
+    std::this_thread::sleep_for(150ms);
+    HttpResult refused;
+    try {
+        refused = client_->postJson("/jobs", smoke_);
+    } catch (const std::exception& e) {
+        ADD_FAILURE() << e.what();
+    }
+    stopper.join();
     EXPECT_EQ(refused.status, 503);
     EXPECT_FALSE(refused.header("retry-after").empty());
-    stopper.join();
     EXPECT_NE(server_->output().find("stopped cleanly"), std::string::npos);
 
     start({"--workers", "1"}, 0.01);
     const auto s = client_->get("/jobs/" + id).json();
     EXPECT_TRUE(s["status"] == "accepted" || s["status"] == "running") << s.dump();
     client_->request("DELETE", "/jobs/" + id);
+}
+
+TEST_F(Service, AJobPastTheWallTimeLimitFails) {
+    start({"--workers", "1", "--wall-time-limit", "0.3"}, 0.05);
+    const std::string id = submit(caseWith(smoke_, 100.0));
+    const auto s = waitForFinal(*client_, id, 10s);
+    EXPECT_EQ(s["status"], "failed");
+    EXPECT_EQ(s["failure"]["kind"], "WallTimeExceeded");
+}
+
+TEST_F(Service, RetentionDeletesFinishedJobsWithTheirFiles) {
+    // 1e-5 days = 0.864 s.
+    start({"--retention-days", "0.00001", "--retention-interval", "0.2"});
+    const std::string id = submit(smoke_);
+    ASSERT_EQ(waitForFinal(*client_, id, 20s)["status"], "successful");
+    ASSERT_TRUE(std::filesystem::exists(dir_.path() / "data" / "results" / id));
+    int status = 200;
+    for (int i = 0; i < 100 && status != 404; ++i) {
+        std::this_thread::sleep_for(50ms);
+        status = client_->get("/jobs/" + id).status;
+    }
+    EXPECT_EQ(status, 404);
+    EXPECT_FALSE(std::filesystem::exists(dir_.path() / "data" / "results" / id));
+}
+
+TEST_F(Service, ASlowRequestIsCutOffAtTheRequestTimeout) {
+    start({"--request-timeout", "0.3"});
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string answer = rawExchange(server_->port(), "GET /health HTTP/1.1\r\nHost: x\r\n", 5s);
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, 3s);
+    EXPECT_EQ(answer.find("200 OK"), std::string::npos);
 }

@@ -30,8 +30,7 @@ target_link_libraries(mantafsi_server
     PRIVATE Boost::headers SQLite::SQLite3 OpenSSL::Crypto CLI11::CLI11 mantafsi_options)
 target_compile_definitions(mantafsi_server PRIVATE
     MANTAFSI_VERSION="${PROJECT_VERSION}"
-    MANTAFSI_SOURCE_WEB_STATIC="${PROJECT_SOURCE_DIR}/web-static"
-    BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
+    MANTAFSI_SOURCE_WEB_STATIC="${PROJECT_SOURCE_DIR}/web-static")
 
 option(MANTAFSI_FUZZ "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 if(MANTAFSI_FUZZ)

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mantafsi/caseio/Presets.hpp"
+#include "mantafsi/caseio/Sweep.hpp"
 #include "mantafsi/caseio/Validation.hpp"
 #include "mantafsi/http/Protocol.hpp"
 #include "mantafsi/jobs/EventHub.hpp"
@@ -876,10 +877,6 @@ Response Api::postSweeps(const Request& request, const store::User& user, const 
                        {{"errors", json::array({{{"pointer", pointer}, {"message", message}}})}});
     };
     if (!doc->is_object()) return bad("", "the body must be {\"base\": CASE, \"vary\": {POINTER: [values]}, \"maxParallel\": n}");
-    if (!doc->contains("base") || !(*doc)["base"].is_object()) return bad("/base", "required: the base case document");
-    if (!doc->contains("vary") || !(*doc)["vary"].is_object() || (*doc)["vary"].empty()) {
-        return bad("/vary", "required: an object mapping JSON pointers into the case to arrays of values");
-    }
     int maxParallel = config_.workers;
     if (doc->contains("maxParallel")) {
         const auto& m = (*doc)["maxParallel"];
@@ -888,64 +885,37 @@ Response Api::postSweeps(const Request& request, const store::User& user, const 
         }
         maxParallel = m.get<int>();
     }
-    for (const auto& [k, v] : doc->items()) {
-        if (k != "base" && k != "vary" && k != "maxParallel") return bad("/" + escapePointerToken(k), "unknown member");
-    }
-    const json& base = (*doc)["base"];
-    std::vector<std::pair<json::json_pointer, const json*>> axes;
-    std::vector<std::string> axisNames;
-    long total = 1;
-    for (const auto& [pointer, values] : (*doc)["vary"].items()) {
-        const std::string where = "/vary/" + escapePointerToken(pointer);
-        if (!values.is_array() || values.empty()) return bad(where, "must be a non-empty array of values");
-        try {
-            axes.emplace_back(json::json_pointer(pointer), &values);
-        } catch (const json::exception&) {
-            return bad(where, "'" + pointer + "' is not a JSON pointer (e.g. /motion/frequency)");
-        }
-        if (pointer.empty()) return bad(where, "the pointer must name a field inside the case");
-        axisNames.push_back(pointer);
-        total *= static_cast<long>(values.size());
-        if (total > config_.limits.maxSweepCases) {
-            return bad("/vary", "the sweep expands to more than " + std::to_string(config_.limits.maxSweepCases) +
-                                    " cases");
-        }
-    }
     const std::string key(request.header("idempotency-key"));
     if (key.size() > config_.limits.maxIdempotencyKeyBytes) {
         return problem(400, "bad-idempotency-key", "Idempotency-Key too long",
                        "at most " + std::to_string(config_.limits.maxIdempotencyKeyBytes) + " bytes");
     }
-
+    // The sweep document means the same here as for `mantafsi sweep --file`.
+    const auto expansion = caseio::expandSweep(*doc, static_cast<std::size_t>(config_.limits.maxSweepCases));
+    if (!expansion.errors.empty()) {
+        return problem(422, "invalid-sweep", "Invalid sweep", "the sweep document has problems; see errors",
+                       {{"errors", errorsJson(expansion.errors, "")}});
+    }
+    const bool listed = doc->contains("cases");
     const auto vlimits = validationLimits(config_.limits);
     std::vector<store::NewJob> jobs;
-    jobs.reserve(static_cast<std::size_t>(total));
+    jobs.reserve(expansion.cases.size());
     json errors = json::array();
     std::set<std::string> seen;
-    for (long i = 0; i < total; ++i) {
-        json c = base;
+    for (std::size_t i = 0; i < expansion.cases.size(); ++i) {
+        const auto& sc = expansion.cases[i];
         json values = json::object();
-        long rem = i;
-        for (std::size_t a = axes.size(); a-- > 0;) {  // the last axis varies fastest
-            const auto& arr = *axes[a].second;
-            const json& v = arr[static_cast<std::size_t>(rem % static_cast<long>(arr.size()))];
-            rem /= static_cast<long>(arr.size());
-            try {
-                c[axes[a].first] = v;
-            } catch (const json::exception&) {
-                return bad("/vary/" + escapePointerToken(axisNames[a]),
-                           "'" + axisNames[a] + "' does not lead to a field that can be set in the base case");
-            }
-            values[axisNames[a]] = v;
-        }
+        for (const auto& [pointer, value] : sc.parameters) values[pointer] = value;
         json normalized;
-        const auto report = caseio::validateCase(c, vlimits, &normalized);
+        const auto report = caseio::validateCase(sc.document, vlimits, &normalized);
         if (!report.valid()) {
             for (const auto& e : report.errors) {
+                // Point at the sweep member that set the offending field, else into the base.
                 std::string pointer = "/base" + e.pointer;
-                for (std::size_t a = 0; a < axes.size(); ++a) {
-                    if (e.pointer == axisNames[a] || e.pointer.rfind(axisNames[a] + "/", 0) == 0) {
-                        pointer = "/vary/" + escapePointerToken(axisNames[a]);
+                for (const auto& [axis, value] : sc.parameters) {
+                    if (e.pointer == axis || e.pointer.rfind(axis + "/", 0) == 0) {
+                        pointer = listed ? "/cases/" + std::to_string(i) + "/" + escapePointerToken(axis)
+                                         : "/vary/" + escapePointerToken(axis);
                     }
                 }
                 if (errors.size() < 100 && seen.insert(pointer + "\n" + e.message).second) {
@@ -964,7 +934,7 @@ Response Api::postSweeps(const Request& request, const store::User& user, const 
     store::SweepRow sweep;
     sweep.id = store::newUuid();
     sweep.maxParallel = maxParallel;
-    sweep.varyJson = (*doc)["vary"].dump();
+    sweep.varyJson = json{{listed ? "cases" : "vary", (*doc)[listed ? "cases" : "vary"]}}.dump();
     const std::string requestHash =
         store::sha256Hex(request.method + " " + std::string(splitTarget(request.target).first) + "\n" + request.body);
     const auto result = store_.insertJobs(user.id, jobs, &sweep, key, requestHash, config_.limits.maxQueuedPerUser);
@@ -1010,16 +980,19 @@ Response Api::sweepDocument(const std::string& sweepId, int status) {
     const long open = counts["accepted"].get<long>() + counts["running"].get<long>();
     const std::string state = open == 0 ? "finished" : counts["running"].get<long>() > 0 || open < static_cast<long>(children.size()) ? "running" : "accepted";
     const std::string self = "/sweeps/" + sweepId;
-    return jsonResponse(status, {{"sweepID", sweepId},
-                                 {"status", state},
-                                 {"created", rfc3339(sweep->created)},
-                                 {"maxParallel", sweep->maxParallel},
-                                 {"vary", json::parse(sweep->varyJson, nullptr, false)},
-                                 {"total", children.size()},
-                                 {"counts", counts},
-                                 {"jobs", table},
-                                 {"links", json::array({linkTo(self, "self"),
-                                                        linkTo(self + "/results.csv", "results", "text/csv")})}});
+    json body = {{"sweepID", sweepId},
+                 {"status", state},
+                 {"created", rfc3339(sweep->created)},
+                 {"maxParallel", sweep->maxParallel},
+                 {"total", children.size()},
+                 {"counts", counts},
+                 {"jobs", table},
+                 {"links", json::array({linkTo(self, "self"), linkTo(self + "/results.csv", "results", "text/csv")})}};
+    const json definition = json::parse(sweep->varyJson, nullptr, false);  // {"vary": …} or {"cases": […]}
+    if (definition.is_object()) {
+        for (const auto& [k, v] : definition.items()) body[k] = v;
+    }
+    return jsonResponse(status, body);
 }
 
 Response Api::getSweep(const Request&, const store::User& user, const Params& params) {
@@ -1036,9 +1009,16 @@ Response Api::getSweepCsv(const Request&, const store::User& user, const Params&
         return problem(404, "no-such-sweep", "No such sweep", "there is no sweep with this id visible to your token");
     }
     std::vector<std::string> axes;
-    const json vary = json::parse(sweep->varyJson, nullptr, false);
-    if (vary.is_object()) {
-        for (const auto& [k, v] : vary.items()) axes.push_back(k);
+    const json definition = json::parse(sweep->varyJson, nullptr, false);
+    if (definition.is_object() && definition.contains("vary") && definition["vary"].is_object()) {
+        for (const auto& [k, v] : definition["vary"].items()) axes.push_back(k);
+    } else if (definition.is_object() && definition.contains("cases") && definition["cases"].is_array()) {
+        for (const auto& c : definition["cases"]) {
+            if (!c.is_object()) continue;
+            for (const auto& [k, v] : c.items()) {
+                if (std::find(axes.begin(), axes.end(), k) == axes.end()) axes.push_back(k);
+            }
+        }
     }
     const auto children = store_.sweepJobs(sweep->id);
     std::vector<std::map<std::string, json>> summaries(children.size());

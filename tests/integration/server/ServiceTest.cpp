@@ -254,6 +254,14 @@ TEST_F(Service, InvalidSweepsPointAtTheOffendingMember) {
     const auto r2 = client_->postJson("/sweeps", json{{"base", json::parse(smoke_)}, {"vary", {{"/motion/frequency", {1.0, -5.0}}}}}.dump());
     EXPECT_EQ(r2.status, 422);
     EXPECT_EQ(r2.json()["errors"][0]["pointer"], "/vary/~1motion~1frequency") << r2.body;
+    const auto r4 = client_->postJson("/sweeps", json{{"base", json::parse(smoke_)}, {"vary", {{"/motion/nope", {1.0}}}}}.dump());
+    EXPECT_EQ(r4.status, 422);
+    EXPECT_EQ(r4.json()["errors"][0]["pointer"], "/vary/~1motion~1nope") << r4.body;
+    const auto listed = client_->postJson(
+        "/sweeps", json{{"base", json::parse(smoke_)},
+                        {"cases", {{{"/motion/frequency", 0.5}, {"/motion/amplitude", 0.4}}, {{"/motion/frequency", 1.0}}}}}.dump());
+    EXPECT_EQ(listed.status, 201) << listed.body;
+    EXPECT_EQ(listed.json()["jobs"].size(), 2u);
     const auto r3 = client_->postJson("/sweeps", json{{"base", json::parse(smoke_)}, {"vary", {{"/numerics/timeStep", json::array({0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1})}}}}.dump());
     EXPECT_EQ(r3.status, 201);
 }
@@ -558,7 +566,10 @@ TEST_F(Service, RetentionDeletesFinishedJobsWithTheirFiles) {
         status = client_->get("/jobs/" + id).status;
     }
     EXPECT_EQ(status, 404);
-    EXPECT_FALSE(std::filesystem::exists(dir_.path() / "data" / "results" / id));
+    // Files go right after the row (a crash in between leaves files, never a row without them).
+    const auto results = dir_.path() / "data" / "results" / id;
+    for (int i = 0; i < 100 && std::filesystem::exists(results); ++i) std::this_thread::sleep_for(20ms);
+    EXPECT_FALSE(std::filesystem::exists(results));
 }
 
 TEST_F(Service, ASlowRequestIsCutOffAtTheRequestTimeout) {

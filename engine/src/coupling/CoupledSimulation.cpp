@@ -70,6 +70,22 @@ vortex::VortexSolverOptions vortexOptions(const model::Case& c) {
     return o;
 }
 
+/// Fields the particles induce at `points` (structure-of-arrays copy for the vortex module).
+vortex::FieldSamples particleField(vortex::VortexSolver& wake, std::span<const Vec3> points, const vortex::FieldRequest& request) {
+    std::vector<Real> x, y, z;
+    x.reserve(points.size());
+    y.reserve(points.size());
+    z.reserve(points.size());
+    for (const auto& p : points) {
+        x.push_back(p.x);
+        y.push_back(p.y);
+        z.push_back(p.z);
+    }
+    vortex::FieldSamples out;
+    wake.evaluate({x.data(), y.data(), z.data(), x.size()}, request, out);
+    return out;
+}
+
 }  // namespace
 
 struct CoupledSimulation::Impl {
@@ -117,7 +133,7 @@ struct CoupledSimulation::Impl {
         // The panel wake's edges act on the particles, which are Gaussian blobs of core ε: the
         // same smoothing length on the doublet edges keeps a particle passing close to an edge
         // from being flung away by the edge's 1/r singularity.
-        po.edgeCoreRadius = std::max(po.edgeCoreRadius, 0.5 * c.numerics.particles.coreSizeFactor * meanTrailingEdgeSpacing());
+        po.edgeCoreRadius = std::max(po.edgeCoreRadius, 0.5 * c.numerics.particles.coreSizeFactor * meanTrailingEdgeSpacing(surface.mesh.nodes));
         panels.emplace(surface.mesh, po);
 
         nodes0 = surface.mesh.nodes;
@@ -284,15 +300,9 @@ struct CoupledSimulation::Impl {
     std::vector<Vec3> particleVelocityAtPanels() {
         std::vector<Vec3> v(static_cast<std::size_t>(panels->panelCount()));
         if (wake.particles().empty()) return v;
-        std::vector<Real> x, y, z;
-        for (int p = 0; p < panels->panelCount(); ++p) {
-            const Vec3 c = panels->centroid(p);
-            x.push_back(c.x);
-            y.push_back(c.y);
-            z.push_back(c.z);
-        }
-        vortex::FieldSamples out;
-        wake.evaluate({x.data(), y.data(), z.data(), x.size()}, vortex::FieldRequest{}, out);
+        std::vector<Vec3> centroids(v.size());
+        for (int p = 0; p < panels->panelCount(); ++p) centroids[static_cast<std::size_t>(p)] = panels->centroid(p);
+        const vortex::FieldSamples out = particleField(wake, centroids, vortex::FieldRequest{});
         for (std::size_t p = 0; p < v.size(); ++p) v[p] = {out.velocity[0][p], out.velocity[1][p], out.velocity[2][p]};
         return v;
     }
@@ -301,14 +311,7 @@ struct CoupledSimulation::Impl {
     void totalVelocity(std::span<const Vec3> points, std::span<Vec3> velocity) {
         panels->inducedVelocity(points, velocity);
         if (!wake.particles().empty()) {
-            std::vector<Real> x, y, z;
-            for (const auto& p : points) {
-                x.push_back(p.x);
-                y.push_back(p.y);
-                z.push_back(p.z);
-            }
-            vortex::FieldSamples out;
-            wake.evaluate({x.data(), y.data(), z.data(), x.size()}, vortex::FieldRequest{}, out);
+            const vortex::FieldSamples out = particleField(wake, points, vortex::FieldRequest{});
             for (std::size_t k = 0; k < points.size(); ++k) velocity[k] += Vec3{out.velocity[0][k], out.velocity[1][k], out.velocity[2][k]};
         }
         for (auto& v : velocity) v += kase.flow.freeStream;
@@ -319,21 +322,14 @@ struct CoupledSimulation::Impl {
         return std::atan2(-d.z, d.x);
     }
 
-    /// Mean length of the trailing-edge segments in the reference configuration, m.
-    double meanTrailingEdgeSpacing() const {
+    /// Mean length of the trailing-edge segments for node positions `x`, m (the spanwise size of
+    /// the shed wake panels; 5 % of the root chord for a body without a sharp edge).
+    double meanTrailingEdgeSpacing(const std::vector<Vec3>& x) const {
         double sum = 0.0;
         for (const auto& te : surface.mesh.trailingEdge) {
-            sum += norm(surface.mesh.nodes[static_cast<std::size_t>(te.nodeB)] - surface.mesh.nodes[static_cast<std::size_t>(te.nodeA)]);
+            sum += norm(x[static_cast<std::size_t>(te.nodeB)] - x[static_cast<std::size_t>(te.nodeA)]);
         }
         return surface.mesh.trailingEdge.empty() ? 0.05 * kase.geometry.rootChord : sum / static_cast<double>(surface.mesh.trailingEdge.size());
-    }
-
-    double meanShedEdge() const {
-        double sum = 0.0;
-        for (const auto& te : surface.mesh.trailingEdge) {
-            sum += norm(nodesNow[static_cast<std::size_t>(te.nodeB)] - nodesNow[static_cast<std::size_t>(te.nodeA)]);
-        }
-        return surface.mesh.trailingEdge.empty() ? kase.geometry.rootChord * 0.05 : sum / static_cast<double>(surface.mesh.trailingEdge.size());
     }
 
     const StepRecord& advance() {
@@ -433,7 +429,7 @@ struct CoupledSimulation::Impl {
             for (auto& e : wake.particles().eps()) e = std::sqrt(e * e + 2.0 * kase.flow.kinematicViscosity * dt);
         }
         const panel::WakeParticles shed = panels->convertOldestWakeRows(kase.numerics.particles.wakePanelRows,
-                                                                        kase.numerics.particles.coreSizeFactor * meanShedEdge(),
+                                                                        kase.numerics.particles.coreSizeFactor * meanTrailingEdgeSpacing(nodesNow),
                                                                         surface.mesh.symmetricAboutY0);
         vortex::ParticleSet fresh;
         for (std::size_t k = 0; k < shed.position.size(); ++k) fresh.add(shed.position[k], shed.alpha[k], shed.coreSize[k]);
@@ -514,17 +510,10 @@ struct CoupledSimulation::Impl {
             const auto band = snapshot::planNarrowBand(s.particles, o);
             auto& solver = wake;
             const snapshot::VelocityGradientFn gradient = [&solver](std::span<const Vec3> pts, std::span<double> g) {
-                std::vector<Real> x, y, z;
-                for (const auto& p : pts) {
-                    x.push_back(p.x);
-                    y.push_back(p.y);
-                    z.push_back(p.z);
-                }
                 vortex::FieldRequest req;
                 req.velocity = false;
                 req.gradient = true;
-                vortex::FieldSamples out;
-                solver.evaluate({x.data(), y.data(), z.data(), x.size()}, req, out);
+                const vortex::FieldSamples out = particleField(solver, pts, req);
                 for (std::size_t k = 0; k < pts.size(); ++k) {
                     for (int c = 0; c < 9; ++c) g[9 * k + static_cast<std::size_t>(c)] = out.gradient[static_cast<std::size_t>(c)][k];
                 }

@@ -7,19 +7,19 @@
 //   AcceptSweep1000: POST /sweeps expanding to 1000 cases (validated, stored durably) until 201.
 //     Goal: < 3 s.
 
-#include <algorithm>
-#include <chrono>
-#include <cstdlib>
-#include <filesystem>
-#include <memory>
-#include <vector>
-
 #include <benchmark/benchmark.h>
+
+#include <algorithm>
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "mantafsi/caseio/Presets.hpp"
 #include "mantafsi/http/Api.hpp"
@@ -50,7 +50,8 @@ struct InProcessService {
     std::string token;
 
     InProcessService() {
-        std::string tmpl = (std::filesystem::temp_directory_path() / "mantafsi-bench-XXXXXX").string();
+        std::string tmpl =
+            (std::filesystem::temp_directory_path() / "mantafsi-bench-XXXXXX").string();
         dir = ::mkdtemp(tmpl.data());
         store = std::make_unique<store::Store>(dir / "mantafsi.db");
         token = store->createToken("bench", false);
@@ -78,8 +79,11 @@ std::string smokeCase() {
 }
 
 /// One blocking request on a fresh connection.
-bhttp::response<bhttp::string_body> request(unsigned short port, bhttp::verb verb, const std::string& target,
-                                            const std::string& token, const std::string& body) {
+bhttp::response<bhttp::string_body> request(unsigned short port,
+                                            bhttp::verb verb,
+                                            const std::string& target,
+                                            const std::string& token,
+                                            const std::string& body) {
     net::io_context ioc;
     beast::tcp_stream s(ioc);
     s.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
@@ -99,8 +103,11 @@ bhttp::response<bhttp::string_body> request(unsigned short port, bhttp::verb ver
 
 /// A keep-alive connection that repeats one request until the deadline, recording latencies.
 class Loop : public std::enable_shared_from_this<Loop> {
-public:
-    Loop(net::io_context& ioc, std::string request, Clock::time_point deadline, std::vector<double>& latencies)
+  public:
+    Loop(net::io_context& ioc,
+         std::string request,
+         Clock::time_point deadline,
+         std::vector<double>& latencies)
         : stream_(ioc), request_(std::move(request)), deadline_(deadline), latencies_(latencies) {}
     void start(const tcp::endpoint& ep) {
         stream_.async_connect(ep, [self = shared_from_this()](beast::error_code ec) {
@@ -108,23 +115,28 @@ public:
         });
     }
 
-private:
+  private:
     void send() {
         if (Clock::now() >= deadline_) return;
         t0_ = Clock::now();
-        net::async_write(stream_, net::buffer(request_), [self = shared_from_this()](beast::error_code ec, std::size_t) {
-            if (ec) return;
-            self->response_ = {};
-            bhttp::async_read(self->stream_, self->buffer_, self->response_,
-                              [self](beast::error_code e, std::size_t) {
-                                  if (e || self->response_.result() != bhttp::status::ok) {
-                                      ++self->errors;
-                                      return;
-                                  }
-                                  self->latencies_.push_back(std::chrono::duration<double, std::milli>(Clock::now() - self->t0_).count());
-                                  self->send();
-                              });
-        });
+        net::async_write(
+            stream_, net::buffer(request_),
+            [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                if (ec) return;
+                self->response_ = {};
+                bhttp::async_read(
+                    self->stream_, self->buffer_, self->response_,
+                    [self](beast::error_code e, std::size_t) {
+                        if (e || self->response_.result() != bhttp::status::ok) {
+                            ++self->errors;
+                            return;
+                        }
+                        self->latencies_.push_back(
+                            std::chrono::duration<double, std::milli>(Clock::now() - self->t0_)
+                                .count());
+                        self->send();
+                    });
+            });
     }
 
     beast::tcp_stream stream_;
@@ -134,7 +146,7 @@ private:
     Clock::time_point deadline_, t0_;
     std::vector<double>& latencies_;
 
-public:
+  public:
     long errors = 0;
 };
 
@@ -145,9 +157,11 @@ double envSeconds() {
 
 void GetJobStatus64Connections(benchmark::State& state) {
     InProcessService svc;
-    const auto created = request(svc.server->port(), bhttp::verb::post, "/jobs", svc.token, smokeCase());
+    const auto created =
+        request(svc.server->port(), bhttp::verb::post, "/jobs", svc.token, smokeCase());
     const std::string id = nlohmann::json::parse(created.body())["jobID"];
-    const std::string req = "GET /jobs/" + id + " HTTP/1.1\r\nHost: 127.0.0.1\r\nAuthorization: Bearer " + svc.token +
+    const std::string req = "GET /jobs/" + id +
+                            " HTTP/1.1\r\nHost: 127.0.0.1\r\nAuthorization: Bearer " + svc.token +
                             "\r\n\r\n";
     const tcp::endpoint ep(net::ip::make_address("127.0.0.1"), svc.server->port());
     for (auto _ : state) {
@@ -155,7 +169,8 @@ void GetJobStatus64Connections(benchmark::State& state) {
         std::vector<double> latencies;
         latencies.reserve(1 << 20);
         const auto t0 = Clock::now();
-        const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(envSeconds()));
+        const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(
+                                       std::chrono::duration<double>(envSeconds()));
         std::vector<std::shared_ptr<Loop>> loops;
         for (int c = 0; c < static_cast<int>(state.range(0)); ++c) {
             loops.push_back(std::make_shared<Loop>(ioc, req, deadline, latencies));
@@ -166,30 +181,40 @@ void GetJobStatus64Connections(benchmark::State& state) {
         state.SetIterationTime(seconds);
         std::sort(latencies.begin(), latencies.end());
         const auto pct = [&](double p) {
-            return latencies.empty() ? 0.0 : latencies[static_cast<std::size_t>(p * static_cast<double>(latencies.size() - 1))];
+            return latencies.empty() ? 0.0
+                                     : latencies[static_cast<std::size_t>(
+                                           p * static_cast<double>(latencies.size() - 1))];
         };
         long errors = 0;
-        for (const auto& l : loops) errors += l->errors;
+        for (const auto& l : loops)
+            errors += l->errors;
         state.counters["requests_per_s"] = static_cast<double>(latencies.size()) / seconds;
         state.counters["p50_ms"] = pct(0.50);
         state.counters["p99_ms"] = pct(0.99);
         state.counters["errors"] = static_cast<double>(errors);
     }
 }
-BENCHMARK(GetJobStatus64Connections)->Arg(64)->UseManualTime()->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(GetJobStatus64Connections)
+    ->Arg(64)
+    ->UseManualTime()
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond);
 
 void AcceptSweep1000(benchmark::State& state) {
     InProcessService svc;
     nlohmann::json values = nlohmann::json::array();
-    for (int i = 0; i < 1000; ++i) values.push_back(0.3 + 0.0005 * i);
-    const std::string body =
-        nlohmann::json{{"base", nlohmann::json::parse(smokeCase())}, {"vary", {{"/motion/frequency", values}}}, {"maxParallel", 2}}
-            .dump();
+    for (int i = 0; i < 1000; ++i)
+        values.push_back(0.3 + 0.0005 * i);
+    const std::string body = nlohmann::json{
+        {"base", nlohmann::json::parse(smokeCase())},
+        {"vary", {{"/motion/frequency", values}}},
+        {"maxParallel", 2}}.dump();
     for (auto _ : state) {
         const auto t0 = Clock::now();
         const auto r = request(svc.server->port(), bhttp::verb::post, "/sweeps", svc.token, body);
         state.SetIterationTime(std::chrono::duration<double>(Clock::now() - t0).count());
-        if (r.result() != bhttp::status::created) state.SkipWithError(("sweep refused: " + r.body()).c_str());
+        if (r.result() != bhttp::status::created)
+            state.SkipWithError(("sweep refused: " + r.body()).c_str());
     }
 }
 BENCHMARK(AcceptSweep1000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);

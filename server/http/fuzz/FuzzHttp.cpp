@@ -5,13 +5,12 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <boost/beast/core/flat_buffer.hpp>
+#include <boost/beast/http.hpp>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
-
-#include <boost/beast/core/flat_buffer.hpp>
-#include <boost/beast/http.hpp>
 
 #include "BeastBridge.hpp"
 #include "mantafsi/caseio/Validation.hpp"
@@ -35,7 +34,8 @@ struct World {
     std::string token;
 
     World() {
-        const std::filesystem::path base = std::filesystem::exists("/dev/shm") ? "/dev/shm" : "/tmp";
+        const std::filesystem::path base =
+            std::filesystem::exists("/dev/shm") ? "/dev/shm" : "/tmp";
         std::string tmpl = (base / "mantafsi-fuzz-XXXXXX").string();
         dir = ::mkdtemp(tmpl.data());
         store = std::make_unique<store::Store>(dir / "mantafsi.db");

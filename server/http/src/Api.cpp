@@ -7,10 +7,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
 
 #include "mantafsi/caseio/Presets.hpp"
 #include "mantafsi/caseio/Sweep.hpp"
@@ -31,11 +30,13 @@ namespace {
 
 constexpr const char* kJson = "application/json";
 constexpr const char* kProblemJson = "application/problem+json";
-constexpr const char* kOgcExceptions = "http://www.opengis.net/def/exceptions/ogcapi-processes-1/1.0/";
+constexpr const char* kOgcExceptions =
+    "http://www.opengis.net/def/exceptions/ogcapi-processes-1/1.0/";
 constexpr const char* kProcessId = "fsi";
 
 /// Statuses GET /jobs?status= accepts.
-const std::set<std::string> kStatuses = {"accepted", "running", "successful", "failed", "dismissed"};
+const std::set<std::string> kStatuses = {"accepted", "running", "successful", "failed",
+                                         "dismissed"};
 
 Response jsonResponse(int status, const json& body) {
     Response r;
@@ -46,14 +47,20 @@ Response jsonResponse(int status, const json& body) {
 }
 
 /// An RFC 7807 problem document; the type URI names the problem, the detail is for people.
-Response problem(int status, const std::string& slug, const std::string& title, const std::string& detail,
+Response problem(int status,
+                 const std::string& slug,
+                 const std::string& title,
+                 const std::string& detail,
                  json extra = json::object()) {
-    const bool ogc = slug == "no-such-job" || slug == "result-not-ready" || slug == "no-such-process";
-    json body = {{"type", (ogc ? std::string(kOgcExceptions) : std::string("urn:mantafsi:problem:")) + slug},
-                 {"title", title},
-                 {"status", status}};
+    const bool ogc =
+        slug == "no-such-job" || slug == "result-not-ready" || slug == "no-such-process";
+    json body = {
+        {"type", (ogc ? std::string(kOgcExceptions) : std::string("urn:mantafsi:problem:")) + slug},
+        {"title", title},
+        {"status", status}};
     if (!detail.empty()) body["detail"] = detail;
-    for (auto& [k, v] : extra.items()) body[k] = v;
+    for (auto& [k, v] : extra.items())
+        body[k] = v;
     Response r;
     r.status = status;
     r.set("Content-Type", kProblemJson);
@@ -62,7 +69,8 @@ Response problem(int status, const std::string& slug, const std::string& title, 
 }
 
 Response notFoundJob() {
-    return problem(404, "no-such-job", "No such job", "there is no job with this id visible to your token");
+    return problem(404, "no-such-job", "No such job",
+                   "there is no job with this id visible to your token");
 }
 
 Response internalError() {
@@ -72,18 +80,22 @@ Response internalError() {
 
 std::string lower(std::string_view s) {
     std::string out(s);
-    for (auto& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    for (auto& c : out)
+        c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     return out;
 }
 
 bool isJsonContentType(std::string_view ct) {
     const std::string t = lower(ct.substr(0, ct.find(';')));
     std::string_view v = t;
-    while (!v.empty() && v.back() == ' ') v.remove_suffix(1);
+    while (!v.empty() && v.back() == ' ')
+        v.remove_suffix(1);
     return v == "application/json" || (v.size() > 5 && v.substr(v.size() - 5) == "+json");
 }
 
-json linkTo(const std::string& href, const std::string& rel, const std::string& type = kJson,
+json linkTo(const std::string& href,
+            const std::string& rel,
+            const std::string& type = kJson,
             const std::string& title = {}) {
     json l = {{"href", href}, {"rel", rel}, {"type", type}};
     if (!title.empty()) l["title"] = title;
@@ -91,13 +103,18 @@ json linkTo(const std::string& href, const std::string& rel, const std::string& 
 }
 
 json estimateJson(const caseio::CostEstimate& c) {
-    return {{"coreSeconds", c.coreSeconds}, {"coreHours", c.coreSeconds / 3600.0}, {"steps", c.steps},
-            {"panels", c.panels},           {"particlesAtEnd", c.particlesAtEnd},  {"memoryBytes", c.memoryBytes}};
+    return {{"coreSeconds", c.coreSeconds},
+            {"coreHours", c.coreSeconds / 3600.0},
+            {"steps", c.steps},
+            {"panels", c.panels},
+            {"particlesAtEnd", c.particlesAtEnd},
+            {"memoryBytes", c.memoryBytes}};
 }
 
 json errorsJson(const std::vector<caseio::ValidationError>& errors, const std::string& prefix) {
     json out = json::array();
-    for (const auto& e : errors) out.push_back({{"pointer", prefix + e.pointer}, {"message", e.message}});
+    for (const auto& e : errors)
+        out.push_back({{"pointer", prefix + e.pointer}, {"message", e.message}});
     return out;
 }
 
@@ -105,9 +122,12 @@ json errorsJson(const std::vector<caseio::ValidationError>& errors, const std::s
 std::string escapePointerToken(const std::string& s) {
     std::string out;
     for (const char c : s) {
-        if (c == '~') out += "~0";
-        else if (c == '/') out += "~1";
-        else out += c;
+        if (c == '~')
+            out += "~0";
+        else if (c == '/')
+            out += "~1";
+        else
+            out += c;
     }
     return out;
 }
@@ -115,7 +135,8 @@ std::string escapePointerToken(const std::string& s) {
 /// Numbers (and booleans/strings) of a summary, flattened with '.' between nested keys.
 void flattenSummary(const json& node, const std::string& prefix, std::map<std::string, json>& out) {
     if (node.is_object()) {
-        for (const auto& [k, v] : node.items()) flattenSummary(v, prefix.empty() ? k : prefix + "." + k, out);
+        for (const auto& [k, v] : node.items())
+            flattenSummary(v, prefix.empty() ? k : prefix + "." + k, out);
     } else if (node.is_number() || node.is_boolean() || node.is_string()) {
         if (!prefix.empty()) out[prefix] = node;
     }
@@ -135,12 +156,16 @@ std::string csvField(const json& v) {
 
 /// A file name for Content-Disposition: the last path component, restricted to safe characters.
 std::string dispositionFor(const std::string& name, const std::string& mediaType) {
-    const std::string base = name.substr(name.rfind('/') == std::string::npos ? 0 : name.rfind('/') + 1);
+    const std::string base =
+        name.substr(name.rfind('/') == std::string::npos ? 0 : name.rfind('/') + 1);
     std::string ascii;
-    for (const char c : base) ascii += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_') ? c : '_';
+    for (const char c : base)
+        ascii += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_')
+                     ? c
+                     : '_';
     const bool inlineType = mediaType.rfind("image/", 0) == 0;
-    return std::string(inlineType ? "inline" : "attachment") + "; filename=\"" + ascii + "\"; filename*=UTF-8''" +
-           percentEncode(base);
+    return std::string(inlineType ? "inline" : "attachment") + "; filename=\"" + ascii +
+           "\"; filename*=UTF-8''" + percentEncode(base);
 }
 
 /// Opens a regular file below `root` for reading, refusing symlinks and anything that resolves
@@ -168,9 +193,16 @@ struct Api::Route {
     bool needsAuth;
 };
 
-Api::Api(ApiConfig config, store::Store& store, jobs::JobQueue& queue, jobs::EventHub& events,
+Api::Api(ApiConfig config,
+         store::Store& store,
+         jobs::JobQueue& queue,
+         jobs::EventHub& events,
          jobs::Metrics& metrics)
-    : config_(std::move(config)), store_(store), queue_(queue), events_(events), metrics_(metrics),
+    : config_(std::move(config)),
+      store_(store),
+      queue_(queue),
+      events_(events),
+      metrics_(metrics),
       startedMicros_(store::nowMicros()) {
     std::error_code ec;
     canonicalDataDir_ = fs::canonical(config_.dataDir, ec);
@@ -179,8 +211,11 @@ Api::Api(ApiConfig config, store::Store& store, jobs::JobQueue& queue, jobs::Eve
 
 Api::~Api() = default;
 
-Response Api::transportProblem(const Request& request, int status, const std::string& slug,
-                               const std::string& title, const std::string& detail) {
+Response Api::transportProblem(const Request& request,
+                               int status,
+                               const std::string& slug,
+                               const std::string& title,
+                               const std::string& detail) {
     Response r = problem(status, slug, title, detail);
     r.close = true;
     addCommonHeaders(request, r);
@@ -214,15 +249,17 @@ void Api::addCommonHeaders(const Request& request, Response& r) const {
     r.set("Referrer-Policy", "no-referrer");
     if (r.get("Cache-Control").empty()) r.set("Cache-Control", "no-store");
     const std::string_view origin = request.header("origin");
-    if (!origin.empty() &&
-        std::find(config_.corsOrigins.begin(), config_.corsOrigins.end(), origin) != config_.corsOrigins.end()) {
+    if (!origin.empty() && std::find(config_.corsOrigins.begin(), config_.corsOrigins.end(),
+                                     origin) != config_.corsOrigins.end()) {
         r.set("Access-Control-Allow-Origin", std::string(origin));
-        r.set("Access-Control-Expose-Headers", "Location, ETag, Content-Range, Content-Disposition, Retry-After");
+        r.set("Access-Control-Expose-Headers",
+              "Location, ETag, Content-Range, Content-Disposition, Retry-After");
         r.set("Vary", "Origin");
         if (request.method == "OPTIONS") {
             r.set("Access-Control-Allow-Methods", "GET, HEAD, POST, DELETE, OPTIONS");
             r.set("Access-Control-Allow-Headers",
-                  "Authorization, Content-Type, Idempotency-Key, Last-Event-ID, If-None-Match, Range");
+                  "Authorization, Content-Type, Idempotency-Key, Last-Event-ID, If-None-Match, "
+                  "Range");
             r.set("Access-Control-Max-Age", "600");
         }
     }
@@ -231,7 +268,8 @@ void Api::addCommonHeaders(const Request& request, Response& r) const {
 Response Api::dispatch(const Request& request) {
     const auto [rawPath, query] = splitTarget(request.target);
     if (rawPath.empty() || rawPath.front() != '/') {
-        return problem(400, "bad-target", "Bad request target", "the request target must be an absolute path");
+        return problem(400, "bad-target", "Bad request target",
+                       "the request target must be an absolute path");
     }
     // Segments, each percent-decoded on its own so an encoded '/' stays inside its segment.
     std::vector<std::string> segments;
@@ -240,7 +278,9 @@ Response Api::dispatch(const Request& request) {
     while (!rest.empty()) {
         const auto slash = std::min(rest.find('/'), rest.size());
         auto decoded = percentDecode(rest.substr(0, slash));
-        if (!decoded) return problem(400, "bad-target", "Bad request target", "malformed percent-encoding in the path");
+        if (!decoded)
+            return problem(400, "bad-target", "Bad request target",
+                           "malformed percent-encoding in the path");
         segments.push_back(std::move(*decoded));
         rest = slash < rest.size() ? rest.substr(slash + 1) : std::string_view();
     }
@@ -253,12 +293,14 @@ Response Api::dispatch(const Request& request) {
     }
     const std::string method = request.method == "HEAD" ? std::string("GET") : request.method;
 
-    const bool apiPath = !segments.empty() && std::any_of(routeTable().begin(), routeTable().end(), [&](const Route& r) {
-        return r.pattern.front() == segments.front();
-    });
+    const bool apiPath = !segments.empty() &&
+                         std::any_of(routeTable().begin(), routeTable().end(), [&](const Route& r) {
+                             return r.pattern.front() == segments.front();
+                         });
     if (!apiPath) {
         if (method != "GET") {
-            Response r = problem(405, "method-not-allowed", "Method not allowed", "static files are read-only");
+            Response r = problem(405, "method-not-allowed", "Method not allowed",
+                                 "static files are read-only");
             r.set("Allow", "GET, HEAD, OPTIONS");
             return r;
         }
@@ -277,7 +319,8 @@ Response Api::dispatch(const Request& request) {
                     break;
                 }
                 std::string joined = segments[i];
-                for (std::size_t k = i + 1; k < segments.size(); ++k) joined += "/" + segments[k];
+                for (std::size_t k = i + 1; k < segments.size(); ++k)
+                    joined += "/" + segments[k];
                 params.push_back(std::move(joined));
                 i = segments.size();
                 break;
@@ -286,7 +329,8 @@ Response Api::dispatch(const Request& request) {
                 match = false;
                 break;
             }
-            if (route.pattern[i] == "{}") params.push_back(segments[i]);
+            if (route.pattern[i] == "{}")
+                params.push_back(segments[i]);
             else if (route.pattern[i] != segments[i]) {
                 match = false;
                 break;
@@ -294,7 +338,8 @@ Response Api::dispatch(const Request& request) {
         }
         if (!match || i != segments.size()) continue;
         if (method != route.method) {
-            if (allow.find(route.method) == std::string::npos) allow += (allow.empty() ? "" : ", ") + std::string(route.method);
+            if (allow.find(route.method) == std::string::npos)
+                allow += (allow.empty() ? "" : ", ") + std::string(route.method);
             continue;
         }
         store::User user;
@@ -313,27 +358,33 @@ Response Api::dispatch(const Request& request) {
         r.set("Allow", allow + ", OPTIONS");
         return r;
     }
-    return problem(404, "not-found", "Not found", "no such resource; see GET /api for the entry points");
+    return problem(404, "not-found", "Not found",
+                   "no such resource; see GET /api for the entry points");
 }
 
 std::optional<store::User> Api::authenticate(const Request& request, Response& failure) {
     const std::string_view auth = request.header("authorization");
     const auto unauthorized = [&](const std::string& detail, bool invalid) {
         failure = problem(401, "unauthorized", "Authentication required", detail);
-        failure.set("WWW-Authenticate", invalid ? "Bearer realm=\"mantafsi\", error=\"invalid_token\""
-                                                : "Bearer realm=\"mantafsi\"");
+        failure.set("WWW-Authenticate", invalid
+                                            ? "Bearer realm=\"mantafsi\", error=\"invalid_token\""
+                                            : "Bearer realm=\"mantafsi\"");
         return std::nullopt;
     };
     if (auth.empty()) {
-        return unauthorized("send 'Authorization: Bearer TOKEN'; the admin token is in DATA_DIR/token, "
-                            "`mantafsi token create USER` issues more", false);
+        return unauthorized(
+            "send 'Authorization: Bearer TOKEN'; the admin token is in DATA_DIR/token, "
+            "`mantafsi token create USER` issues more",
+            false);
     }
     if (auth.size() < 8 || lower(auth.substr(0, 7)) != "bearer ") {
         return unauthorized("the Authorization header must use the Bearer scheme", true);
     }
     std::string_view token = auth.substr(7);
-    while (!token.empty() && token.front() == ' ') token.remove_prefix(1);
-    while (!token.empty() && token.back() == ' ') token.remove_suffix(1);
+    while (!token.empty() && token.front() == ' ')
+        token.remove_prefix(1);
+    while (!token.empty() && token.back() == ' ')
+        token.remove_suffix(1);
     if (token.empty() || token.size() > 256) return unauthorized("the token is not valid", true);
     const std::string hash = store::sha256Hex(token);
     {
@@ -344,7 +395,8 @@ std::optional<store::User> Api::authenticate(const Request& request, Response& f
     auto user = store_.userForTokenHash(hash);
     if (!user) return unauthorized("the token is not valid", true);
     std::lock_guard lock(tokenMutex_);
-    if (tokenCache_.size() > 10000) tokenCache_.clear();  // bounded: tokens are few, guesses are not cached
+    if (tokenCache_.size() > 10000)
+        tokenCache_.clear();  // bounded: tokens are few, guesses are not cached
     tokenCache_[hash] = *user;
     return user;
 }
@@ -377,7 +429,8 @@ std::string Api::statusJson(const store::JobRow& row, bool withQueuePosition) {
               {"attempt", row.attempt}};
     if (row.started) j["started"] = rfc3339(row.started);
     if (row.finished) j["finished"] = rfc3339(row.finished);
-    if (withQueuePosition && row.status == store::status::kAccepted) j["queuePosition"] = store_.queuePosition(row.seq);
+    if (withQueuePosition && row.status == store::status::kAccepted)
+        j["queuePosition"] = store_.queuePosition(row.seq);
     if (row.status == store::status::kFailed) {
         j["failure"] = {{"kind", row.failureKind}, {"message", row.failureMessage}};
         if (row.failedStep >= 0) j["failure"]["step"] = row.failedStep;
@@ -388,10 +441,11 @@ std::string Api::statusJson(const store::JobRow& row, bool withQueuePosition) {
         j["sweepIndex"] = row.sweepIndex;
     }
     j["estimate"] = {{"coreSeconds", row.costCoreSeconds}};
-    j["links"] = json::array({linkTo(self, "self", kJson, "job status"),
-                              linkTo(self + "/results", "http://www.opengis.net/def/rel/ogc/1.0/results", kJson,
-                                     "results"),
-                              linkTo(self + "/events", "monitor", "text/event-stream", "status events")});
+    j["links"] =
+        json::array({linkTo(self, "self", kJson, "job status"),
+                     linkTo(self + "/results", "http://www.opengis.net/def/rel/ogc/1.0/results",
+                            kJson, "results"),
+                     linkTo(self + "/events", "monitor", "text/event-stream", "status events")});
     return j.dump();
 }
 
@@ -406,7 +460,8 @@ Api::StreamState Api::streamState(const std::string& jobId) {
         s.json = statusJson(*row, true);
         s.final = store::status::isFinal(row->status) && queue_.live(jobId) == std::nullopt;
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "mantafsi: reading job %s for its event stream failed: %s\n", jobId.c_str(), e.what());
+        std::fprintf(stderr, "mantafsi: reading job %s for its event stream failed: %s\n",
+                     jobId.c_str(), e.what());
         s.exists = false;
     }
     return s;
@@ -416,26 +471,31 @@ Api::StreamState Api::streamState(const std::string& jobId) {
 // Catalogue
 
 Response Api::getLanding(const Request&, const store::User&, const Params&) {
-    return jsonResponse(200, {{"title", "mantafsi"},
-                              {"description", "Fluid-structure interaction of manta-ray-inspired robots as a service"},
-                              {"links", json::array({linkTo("/api", "self"), linkTo("/conformance", "http://www.opengis.net/def/rel/ogc/1.0/conformance"),
-                                                     linkTo("/processes", "http://www.opengis.net/def/rel/ogc/1.0/processes"),
-                                                     linkTo("/jobs", "http://www.opengis.net/def/rel/ogc/1.0/job-list"),
-                                                     linkTo("/schema/case", "describedby", "application/schema+json"),
-                                                     linkTo("/presets", "presets"), linkTo("/health", "health"),
-                                                     linkTo("/metrics", "metrics", "text/plain")})}});
+    return jsonResponse(
+        200,
+        {{"title", "mantafsi"},
+         {"description", "Fluid-structure interaction of manta-ray-inspired robots as a service"},
+         {"links",
+          json::array({linkTo("/api", "self"),
+                       linkTo("/conformance", "http://www.opengis.net/def/rel/ogc/1.0/conformance"),
+                       linkTo("/processes", "http://www.opengis.net/def/rel/ogc/1.0/processes"),
+                       linkTo("/jobs", "http://www.opengis.net/def/rel/ogc/1.0/job-list"),
+                       linkTo("/schema/case", "describedby", "application/schema+json"),
+                       linkTo("/presets", "presets"), linkTo("/health", "health"),
+                       linkTo("/metrics", "metrics", "text/plain")})}});
 }
 
 Response Api::getHealth(const Request&, const store::User&, const Params&) {
     const auto counts = store_.statusCounts();
     const bool drain = draining();
-    Response r = jsonResponse(drain ? 503 : 200,
-                              {{"status", drain ? "draining" : "ok"},
-                               {"version", config_.version},
-                               {"workers", config_.workers},
-                               {"queued", counts.at(store::status::kAccepted)},
-                               {"running", queue_.runningCount()},
-                               {"uptimeSeconds", static_cast<double>(store::nowMicros() - startedMicros_) / 1e6}});
+    Response r = jsonResponse(
+        drain ? 503 : 200,
+        {{"status", drain ? "draining" : "ok"},
+         {"version", config_.version},
+         {"workers", config_.workers},
+         {"queued", counts.at(store::status::kAccepted)},
+         {"running", queue_.runningCount()},
+         {"uptimeSeconds", static_cast<double>(store::nowMicros() - startedMicros_) / 1e6}});
     if (drain) r.set("Retry-After", std::to_string(config_.limits.drainRetryAfterSeconds));
     return r;
 }
@@ -452,8 +512,10 @@ Response Api::getMetrics(const Request&, const store::User&, const Params&) {
        << "# HELP mantafsi_workers Worker threads.\n# TYPE mantafsi_workers gauge\n"
        << "mantafsi_workers " << config_.workers << '\n'
        << "# HELP mantafsi_jobs Stored jobs by status.\n# TYPE mantafsi_jobs gauge\n";
-    for (const auto& [s, n] : counts) os << "mantafsi_jobs{status=\"" << s << "\"} " << n << '\n';
-    os << "# HELP mantafsi_draining 1 while the service drains for shutdown.\n# TYPE mantafsi_draining gauge\n"
+    for (const auto& [s, n] : counts)
+        os << "mantafsi_jobs{status=\"" << s << "\"} " << n << '\n';
+    os << "# HELP mantafsi_draining 1 while the service drains for shutdown.\n# TYPE "
+          "mantafsi_draining gauge\n"
        << "mantafsi_draining " << (draining() ? 1 : 0) << '\n'
        << metrics_.prometheusText();
     Response r;
@@ -464,8 +526,9 @@ Response Api::getMetrics(const Request&, const store::User&, const Params&) {
 
 Response Api::getConformance(const Request&, const store::User&, const Params&) {
     const std::string base = "http://www.opengis.net/spec/ogcapi-processes-1/1.0/conf/";
-    return jsonResponse(200, {{"conformsTo", json::array({base + "core", base + "json", base + "job-list",
-                                                          base + "dismiss", base + "ogc-process-description"})}});
+    return jsonResponse(
+        200, {{"conformsTo", json::array({base + "core", base + "json", base + "job-list",
+                                          base + "dismiss", base + "ogc-process-description"})}});
 }
 
 namespace {
@@ -473,9 +536,10 @@ namespace {
 json processSummary(const std::string& version) {
     return {{"id", kProcessId},
             {"title", "Coupled fluid-structure simulation of a manta-ray-inspired robot"},
-            {"description", "Runs one case: panel method + vortex particles coupled strongly to a beam skeleton. "
-                            "Input: a case document (GET /schema/case). Output: summary, time series, snapshots, "
-                            "images and VTK files."},
+            {"description",
+             "Runs one case: panel method + vortex particles coupled strongly to a beam skeleton. "
+             "Input: a case document (GET /schema/case). Output: summary, time series, snapshots, "
+             "images and VTK files."},
             {"version", version},
             {"jobControlOptions", json::array({"async-execute", "dismiss"})},
             {"outputTransmission", json::array({"reference"})},
@@ -495,7 +559,8 @@ Response Api::getProcess(const Request&, const store::User&, const Params&) {
     const json& schema = caseio::caseSchema();
     std::set<std::string> required;
     if (schema.contains("required")) {
-        for (const auto& r : schema["required"]) required.insert(r.get<std::string>());
+        for (const auto& r : schema["required"])
+            required.insert(r.get<std::string>());
     }
     if (schema.contains("properties")) {
         for (const auto& [name, sub] : schema["properties"].items()) {
@@ -507,14 +572,19 @@ Response Api::getProcess(const Request&, const store::User&, const Params&) {
         }
     }
     d["inputs"] = inputs;
-    d["outputs"] = {
-        {"summary", {{"title", "Run summary"}, {"description", "Thrust coefficient, efficiency, amplitudes, iterations"}, {"schema", {{"type", "object"}}}}},
-        {"artifacts", {{"title", "Result files"}, {"description", "Time series (CSV, JSON), snapshots, PNG images, VTK files"},
-                       {"schema", {{"type", "array"}}}}}};
-    d["links"] = json::array({linkTo(std::string("/processes/") + kProcessId, "self"),
-                              linkTo(std::string("/processes/") + kProcessId + "/execution",
-                                     "http://www.opengis.net/def/rel/ogc/1.0/execute"),
-                              linkTo("/schema/case", "describedby", "application/schema+json", "case schema")});
+    d["outputs"] = {{"summary",
+                     {{"title", "Run summary"},
+                      {"description", "Thrust coefficient, efficiency, amplitudes, iterations"},
+                      {"schema", {{"type", "object"}}}}},
+                    {"artifacts",
+                     {{"title", "Result files"},
+                      {"description", "Time series (CSV, JSON), snapshots, PNG images, VTK files"},
+                      {"schema", {{"type", "array"}}}}}};
+    d["links"] = json::array(
+        {linkTo(std::string("/processes/") + kProcessId, "self"),
+         linkTo(std::string("/processes/") + kProcessId + "/execution",
+                "http://www.opengis.net/def/rel/ogc/1.0/execute"),
+         linkTo("/schema/case", "describedby", "application/schema+json", "case schema")});
     return jsonResponse(200, d);
 }
 
@@ -529,15 +599,19 @@ Response Api::getCaseSchema(const Request&, const store::User&, const Params&) {
 Response Api::getPresets(const Request&, const store::User&, const Params&) {
     json list = json::array();
     for (const auto& p : caseio::presets()) {
-        list.push_back({{"name", p.name}, {"description", p.description},
-                        {"links", json::array({linkTo("/presets/" + percentEncode(p.name), "self")})}});
+        list.push_back(
+            {{"name", p.name},
+             {"description", p.description},
+             {"links", json::array({linkTo("/presets/" + percentEncode(p.name), "self")})}});
     }
     return jsonResponse(200, {{"presets", list}});
 }
 
 Response Api::getPreset(const Request&, const store::User&, const Params& params) {
     const auto p = caseio::findPreset(params.at(0));
-    if (!p) return problem(404, "no-such-preset", "No such preset", "GET /presets lists the bundled cases");
+    if (!p)
+        return problem(404, "no-such-preset", "No such preset",
+                       "GET /presets lists the bundled cases");
     Response r;
     r.set("Content-Type", kJson);
     r.set("Cache-Control", "no-cache");
@@ -551,7 +625,9 @@ Response Api::getPreset(const Request&, const store::User&, const Params& params
 namespace {
 
 /// Reads a JSON request body within the limits; on failure `failure` holds the problem.
-std::optional<json> readJsonBody(const Request& request, const HttpLimits& limits, Response& failure) {
+std::optional<json> readJsonBody(const Request& request,
+                                 const HttpLimits& limits,
+                                 Response& failure) {
     if (!isJsonContentType(request.header("content-type"))) {
         failure = problem(415, "unsupported-media-type", "Unsupported media type",
                           "send the document with 'Content-Type: application/json'");
@@ -559,17 +635,19 @@ std::optional<json> readJsonBody(const Request& request, const HttpLimits& limit
     }
     const int depth = jsonNestingDepth(request.body, limits.maxNestingDepth);
     if (depth > limits.maxNestingDepth) {
-        failure = problem(422, "invalid-case", "Invalid case",
-                          "the document nests arrays/objects deeper than " + std::to_string(limits.maxNestingDepth) +
-                              " levels",
-                          {{"errors", json::array({{{"pointer", ""}, {"message", "nesting too deep"}}})}});
+        failure = problem(
+            422, "invalid-case", "Invalid case",
+            "the document nests arrays/objects deeper than " +
+                std::to_string(limits.maxNestingDepth) + " levels",
+            {{"errors", json::array({{{"pointer", ""}, {"message", "nesting too deep"}}})}});
         return std::nullopt;
     }
     try {
         return json::parse(request.body);
     } catch (const json::parse_error& e) {
-        failure = problem(400, "invalid-json", "Malformed JSON",
-                          "the body is not valid JSON (error at byte " + std::to_string(e.byte) + ")");
+        failure =
+            problem(400, "invalid-json", "Malformed JSON",
+                    "the body is not valid JSON (error at byte " + std::to_string(e.byte) + ")");
         return std::nullopt;
     }
 }
@@ -586,8 +664,10 @@ Response invalidCase(const caseio::ValidationReport& report, const std::string& 
     json extra = {{"errors", errorsJson(report.errors, prefix)}};
     if (report.cost.steps > 0) extra["estimate"] = estimateJson(report.cost);
     const std::size_t n = report.errors.size();
-    return problem(422, "invalid-case", "Invalid case",
-                   std::to_string(n) + (n == 1 ? " problem" : " problems") + " in the case; see errors", extra);
+    return problem(
+        422, "invalid-case", "Invalid case",
+        std::to_string(n) + (n == 1 ? " problem" : " problems") + " in the case; see errors",
+        extra);
 }
 
 }  // namespace
@@ -604,14 +684,17 @@ Response Api::postExecution(const Request& request, const store::User& user, con
     auto doc = readJsonBody(request, config_.limits, failure);
     if (!doc) return failure;
     if (!doc->is_object() || !doc->contains("inputs") || !(*doc)["inputs"].is_object()) {
-        return problem(422, "invalid-execute-request", "Invalid execute request",
-                       "the body must be {\"inputs\": CASE} with the case document as an object",
-                       {{"errors", json::array({{{"pointer", "/inputs"}, {"message", "required object"}}})}});
+        return problem(
+            422, "invalid-execute-request", "Invalid execute request",
+            "the body must be {\"inputs\": CASE} with the case document as an object",
+            {{"errors", json::array({{{"pointer", "/inputs"}, {"message", "required object"}}})}});
     }
     return submitCase(request, user, (*doc)["inputs"], "/inputs");
 }
 
-Response Api::submitCase(const Request& request, const store::User& user, const json& document,
+Response Api::submitCase(const Request& request,
+                         const store::User& user,
+                         const json& document,
                          const std::string& pointerPrefix) {
     if (draining()) {
         Response r = problem(503, "draining", "Service draining",
@@ -621,26 +704,31 @@ Response Api::submitCase(const Request& request, const store::User& user, const 
     }
     const std::string key(request.header("idempotency-key"));
     if (key.size() > config_.limits.maxIdempotencyKeyBytes) {
-        return problem(400, "bad-idempotency-key", "Idempotency-Key too long",
-                       "at most " + std::to_string(config_.limits.maxIdempotencyKeyBytes) + " bytes");
+        return problem(
+            400, "bad-idempotency-key", "Idempotency-Key too long",
+            "at most " + std::to_string(config_.limits.maxIdempotencyKeyBytes) + " bytes");
     }
     json normalized;
-    const auto report = caseio::validateCase(document, validationLimits(config_.limits), &normalized);
+    const auto report =
+        caseio::validateCase(document, validationLimits(config_.limits), &normalized);
     if (!report.valid()) return invalidCase(report, pointerPrefix);
 
     const std::string requestHash =
-        store::sha256Hex(request.method + " " + std::string(splitTarget(request.target).first) + "\n" + request.body);
+        store::sha256Hex(request.method + " " + std::string(splitTarget(request.target).first) +
+                         "\n" + request.body);
     const std::vector<store::NewJob> jobs = {{normalized.dump(), report.cost.coreSeconds, ""}};
-    const auto result = store_.insertJobs(user.id, jobs, nullptr, key, requestHash, config_.limits.maxQueuedPerUser);
+    const auto result = store_.insertJobs(user.id, jobs, nullptr, key, requestHash,
+                                          config_.limits.maxQueuedPerUser);
     using Kind = store::InsertResult::Kind;
     if (result.kind == Kind::KeyConflict) {
         return problem(422, "idempotency-key-reused", "Idempotency-Key reused",
                        "this Idempotency-Key was used before with a different request body");
     }
     if (result.kind == Kind::QueueFull) {
-        Response r = problem(429, "queue-full", "Too many queued jobs",
-                             "you have " + std::to_string(result.queued) + " jobs waiting; the limit is " +
-                                 std::to_string(config_.limits.maxQueuedPerUser));
+        Response r =
+            problem(429, "queue-full", "Too many queued jobs",
+                    "you have " + std::to_string(result.queued) + " jobs waiting; the limit is " +
+                        std::to_string(config_.limits.maxQueuedPerUser));
         r.set("Retry-After", std::to_string(config_.limits.queueFullRetryAfterSeconds));
         return r;
     }
@@ -690,7 +778,8 @@ Response Api::getJobs(const Request& request, const store::User& user, const Par
                 const std::string s = v.substr(start, comma - start);
                 if (!kStatuses.count(s)) {
                     return problem(400, "bad-parameter", "Bad query parameter",
-                                   "status must be a comma-separated list of accepted, running, successful, failed, "
+                                   "status must be a comma-separated list of accepted, running, "
+                                   "successful, failed, "
                                    "dismissed",
                                    {{"parameter", "status"}});
                 }
@@ -702,7 +791,8 @@ Response Api::getJobs(const Request& request, const store::User& user, const Par
             const long n = std::strtol(v.c_str(), &end, 10);
             if (v.empty() || *end != '\0' || n < 1 || n > config_.limits.maxListLimit) {
                 return problem(400, "bad-parameter", "Bad query parameter",
-                               "limit must be an integer from 1 to " + std::to_string(config_.limits.maxListLimit),
+                               "limit must be an integer from 1 to " +
+                                   std::to_string(config_.limits.maxListLimit),
                                {{"parameter", "limit"}});
             }
             limit = static_cast<int>(n);
@@ -711,7 +801,8 @@ Response Api::getJobs(const Request& request, const store::User& user, const Par
             const long long n = std::strtoll(v.c_str(), &end, 10);
             if (v.empty() || *end != '\0' || n < 1) {
                 return problem(400, "bad-parameter", "Bad query parameter",
-                               "cursor must be the value from a 'next' link", {{"parameter", "cursor"}});
+                               "cursor must be the value from a 'next' link",
+                               {{"parameter", "cursor"}});
             }
             cursor = n;
         }
@@ -721,11 +812,14 @@ Response Api::getJobs(const Request& request, const store::User& user, const Par
     for (std::size_t i = 0; i < rows.size() && i < static_cast<std::size_t>(limit); ++i) {
         list.push_back(json::parse(statusJson(rows[i], false)));
     }
-    const std::string common = (statusParam.empty() ? std::string() : "status=" + percentEncode(statusParam) + "&") +
-                               "limit=" + std::to_string(limit);
-    json links = json::array({linkTo("/jobs?" + common + (cursor ? "&cursor=" + std::to_string(cursor) : ""), "self")});
+    const std::string common =
+        (statusParam.empty() ? std::string() : "status=" + percentEncode(statusParam) + "&") +
+        "limit=" + std::to_string(limit);
+    json links = json::array(
+        {linkTo("/jobs?" + common + (cursor ? "&cursor=" + std::to_string(cursor) : ""), "self")});
     if (rows.size() > static_cast<std::size_t>(limit)) {
-        links.push_back(linkTo("/jobs?" + common + "&cursor=" + std::to_string(rows[limit - 1].seq), "next"));
+        links.push_back(
+            linkTo("/jobs?" + common + "&cursor=" + std::to_string(rows[limit - 1].seq), "next"));
     }
     return jsonResponse(200, {{"jobs", list}, {"links", links}});
 }
@@ -785,19 +879,24 @@ Response Api::getResults(const Request&, const store::User& user, const Params& 
             e = std::min(a.name.find('/', s), a.name.size());
             href += (s ? "/" : "") + percentEncode(a.name.substr(s, e - s));
         }
-        files.push_back({{"name", a.name}, {"href", href}, {"type", a.mediaType}, {"role", a.role},
-                         {"size", a.size}, {"sha256", a.sha256}});
+        files.push_back({{"name", a.name},
+                         {"href", href},
+                         {"type", a.mediaType},
+                         {"role", a.role},
+                         {"size", a.size},
+                         {"sha256", a.sha256}});
     }
     json summary = json::object();
     if (!row->summaryJson.empty()) summary = json::parse(row->summaryJson, nullptr, false);
     if (summary.is_discarded()) summary = json::object();
-    return jsonResponse(200, {{"jobID", row->id},
-                              {"status", row->status},
-                              {"complete", row->status == store::status::kSuccessful && !row->incomplete},
-                              {"summary", summary},
-                              {"artifacts", files},
-                              {"links", json::array({linkTo("/jobs/" + row->id + "/results", "self"),
-                                                     linkTo("/jobs/" + row->id, "up")})}});
+    return jsonResponse(
+        200, {{"jobID", row->id},
+              {"status", row->status},
+              {"complete", row->status == store::status::kSuccessful && !row->incomplete},
+              {"summary", summary},
+              {"artifacts", files},
+              {"links", json::array({linkTo("/jobs/" + row->id + "/results", "self"),
+                                     linkTo("/jobs/" + row->id, "up")})}});
 }
 
 Response Api::getArtifact(const Request& request, const store::User& user, const Params& params) {
@@ -813,11 +912,12 @@ Response Api::getArtifact(const Request& request, const store::User& user, const
                        "GET /jobs/" + row->id + "/results lists the files of this job");
     }
     struct stat st {};
-    auto file = store::isSafeRelativeName(a->relPath) ? openBelow(canonicalDataDir_, canonicalDataDir_ / a->relPath, st)
-                                                      : nullptr;
+    auto file = store::isSafeRelativeName(a->relPath)
+                    ? openBelow(canonicalDataDir_, canonicalDataDir_ / a->relPath, st)
+                    : nullptr;
     if (!file || static_cast<std::uint64_t>(st.st_size) != a->size) {
-        std::fprintf(stderr, "mantafsi: result file %s of job %s is missing or changed on disk\n", a->name.c_str(),
-                     row->id.c_str());
+        std::fprintf(stderr, "mantafsi: result file %s of job %s is missing or changed on disk\n",
+                     a->name.c_str(), row->id.c_str());
         return problem(500, "artifact-unavailable", "Result file unavailable",
                        "the stored file does not match its record; the event was logged");
     }
@@ -846,8 +946,8 @@ Response Api::getArtifact(const Request& request, const store::User& user, const
         }
         case RangeDecision::Kind::Partial:
             r.status = 206;
-            r.set("Content-Range", "bytes " + std::to_string(d.first) + "-" + std::to_string(d.last) + "/" +
-                                       std::to_string(a->size));
+            r.set("Content-Range", "bytes " + std::to_string(d.first) + "-" +
+                                       std::to_string(d.last) + "/" + std::to_string(a->size));
             r.fileOffset = d.first;
             r.fileLength = d.last - d.first + 1;
             break;
@@ -865,7 +965,8 @@ Response Api::getArtifact(const Request& request, const store::User& user, const
 
 Response Api::postSweeps(const Request& request, const store::User& user, const Params&) {
     if (draining()) {
-        Response r = problem(503, "draining", "Service draining", "the service is shutting down; retry later");
+        Response r = problem(503, "draining", "Service draining",
+                             "the service is shutting down; retry later");
         r.set("Retry-After", std::to_string(config_.limits.drainRetryAfterSeconds));
         return r;
     }
@@ -876,7 +977,10 @@ Response Api::postSweeps(const Request& request, const store::User& user, const 
         return problem(422, "invalid-sweep", "Invalid sweep", message,
                        {{"errors", json::array({{{"pointer", pointer}, {"message", message}}})}});
     };
-    if (!doc->is_object()) return bad("", "the body must be {\"base\": CASE, \"vary\": {POINTER: [values]}, \"maxParallel\": n}");
+    if (!doc->is_object())
+        return bad(
+            "",
+            "the body must be {\"base\": CASE, \"vary\": {POINTER: [values]}, \"maxParallel\": n}");
     int maxParallel = config_.workers;
     if (doc->contains("maxParallel")) {
         const auto& m = (*doc)["maxParallel"];
@@ -887,13 +991,16 @@ Response Api::postSweeps(const Request& request, const store::User& user, const 
     }
     const std::string key(request.header("idempotency-key"));
     if (key.size() > config_.limits.maxIdempotencyKeyBytes) {
-        return problem(400, "bad-idempotency-key", "Idempotency-Key too long",
-                       "at most " + std::to_string(config_.limits.maxIdempotencyKeyBytes) + " bytes");
+        return problem(
+            400, "bad-idempotency-key", "Idempotency-Key too long",
+            "at most " + std::to_string(config_.limits.maxIdempotencyKeyBytes) + " bytes");
     }
     // The sweep document means the same here as for `mantafsi sweep --file`.
-    const auto expansion = caseio::expandSweep(*doc, static_cast<std::size_t>(config_.limits.maxSweepCases));
+    const auto expansion =
+        caseio::expandSweep(*doc, static_cast<std::size_t>(config_.limits.maxSweepCases));
     if (!expansion.errors.empty()) {
-        return problem(422, "invalid-sweep", "Invalid sweep", "the sweep document has problems; see errors",
+        return problem(422, "invalid-sweep", "Invalid sweep",
+                       "the sweep document has problems; see errors",
                        {{"errors", errorsJson(expansion.errors, "")}});
     }
     const bool listed = doc->contains("cases");
@@ -905,7 +1012,8 @@ Response Api::postSweeps(const Request& request, const store::User& user, const 
     for (std::size_t i = 0; i < expansion.cases.size(); ++i) {
         const auto& sc = expansion.cases[i];
         json values = json::object();
-        for (const auto& [pointer, value] : sc.parameters) values[pointer] = value;
+        for (const auto& [pointer, value] : sc.parameters)
+            values[pointer] = value;
         json normalized;
         const auto report = caseio::validateCase(sc.document, vlimits, &normalized);
         if (!report.valid()) {
@@ -914,13 +1022,15 @@ Response Api::postSweeps(const Request& request, const store::User& user, const 
                 std::string pointer = "/base" + e.pointer;
                 for (const auto& [axis, value] : sc.parameters) {
                     if (e.pointer == axis || e.pointer.rfind(axis + "/", 0) == 0) {
-                        pointer = listed ? "/cases/" + std::to_string(i) + "/" + escapePointerToken(axis)
-                                         : "/vary/" + escapePointerToken(axis);
+                        pointer =
+                            listed ? "/cases/" + std::to_string(i) + "/" + escapePointerToken(axis)
+                                   : "/vary/" + escapePointerToken(axis);
                     }
                 }
                 if (errors.size() < 100 && seen.insert(pointer + "\n" + e.message).second) {
                     errors.push_back({{"pointer", pointer},
-                                      {"message", "case " + std::to_string(i) + " " + values.dump() + ": " + e.message}});
+                                      {"message", "case " + std::to_string(i) + " " +
+                                                      values.dump() + ": " + e.message}});
                 }
             }
             continue;
@@ -928,26 +1038,30 @@ Response Api::postSweeps(const Request& request, const store::User& user, const 
         jobs.push_back({normalized.dump(), report.cost.coreSeconds, values.dump()});
     }
     if (!errors.empty()) {
-        return problem(422, "invalid-sweep", "Invalid sweep", "some cases of the sweep are invalid; see errors",
-                       {{"errors", errors}});
+        return problem(422, "invalid-sweep", "Invalid sweep",
+                       "some cases of the sweep are invalid; see errors", {{"errors", errors}});
     }
     store::SweepRow sweep;
     sweep.id = store::newUuid();
     sweep.maxParallel = maxParallel;
     sweep.varyJson = json{{listed ? "cases" : "vary", (*doc)[listed ? "cases" : "vary"]}}.dump();
     const std::string requestHash =
-        store::sha256Hex(request.method + " " + std::string(splitTarget(request.target).first) + "\n" + request.body);
-    const auto result = store_.insertJobs(user.id, jobs, &sweep, key, requestHash, config_.limits.maxQueuedPerUser);
+        store::sha256Hex(request.method + " " + std::string(splitTarget(request.target).first) +
+                         "\n" + request.body);
+    const auto result =
+        store_.insertJobs(user.id, jobs, &sweep, key, requestHash, config_.limits.maxQueuedPerUser);
     using Kind = store::InsertResult::Kind;
-    if (result.kind == Kind::KeyConflict || (result.kind == Kind::Replayed && result.sweepId.empty())) {
+    if (result.kind == Kind::KeyConflict ||
+        (result.kind == Kind::Replayed && result.sweepId.empty())) {
         return problem(422, "idempotency-key-reused", "Idempotency-Key reused",
                        "this Idempotency-Key was used before with a different request");
     }
     if (result.kind == Kind::QueueFull) {
-        Response r = problem(429, "queue-full", "Too many queued jobs",
-                             "you have " + std::to_string(result.queued) + " jobs waiting and the sweep adds " +
-                                 std::to_string(jobs.size()) + "; the limit is " +
-                                 std::to_string(config_.limits.maxQueuedPerUser));
+        Response r =
+            problem(429, "queue-full", "Too many queued jobs",
+                    "you have " + std::to_string(result.queued) +
+                        " jobs waiting and the sweep adds " + std::to_string(jobs.size()) +
+                        "; the limit is " + std::to_string(config_.limits.maxQueuedPerUser));
         r.set("Retry-After", std::to_string(config_.limits.queueFullRetryAfterSeconds));
         return r;
     }
@@ -962,13 +1076,17 @@ Response Api::sweepDocument(const std::string& sweepId, int status) {
     const auto sweep = store_.sweep(sweepId);
     if (!sweep) return problem(404, "no-such-sweep", "No such sweep", "");
     const auto children = store_.sweepJobs(sweepId);
-    json counts = {{"accepted", 0}, {"running", 0}, {"successful", 0}, {"failed", 0}, {"dismissed", 0}};
+    json counts = {
+        {"accepted", 0}, {"running", 0}, {"successful", 0}, {"failed", 0}, {"dismissed", 0}};
     json table = json::array();
     for (const auto& j : children) {
         counts[j.status] = counts[j.status].get<long>() + 1;
-        json row = {{"index", j.sweepIndex}, {"jobID", j.id}, {"status", j.status},
+        json row = {{"index", j.sweepIndex},
+                    {"jobID", j.id},
+                    {"status", j.status},
                     {"progress", static_cast<int>(j.progress)},
-                    {"values", json::parse(j.sweepValuesJson.empty() ? "{}" : j.sweepValuesJson, nullptr, false)},
+                    {"values", json::parse(j.sweepValuesJson.empty() ? "{}" : j.sweepValuesJson,
+                                           nullptr, false)},
                     {"href", "/jobs/" + j.id}};
         if (!j.summaryJson.empty()) {
             std::map<std::string, json> flat;
@@ -978,7 +1096,11 @@ Response Api::sweepDocument(const std::string& sweepId, int status) {
         table.push_back(std::move(row));
     }
     const long open = counts["accepted"].get<long>() + counts["running"].get<long>();
-    const std::string state = open == 0 ? "finished" : counts["running"].get<long>() > 0 || open < static_cast<long>(children.size()) ? "running" : "accepted";
+    const std::string state =
+        open == 0 ? "finished"
+        : counts["running"].get<long>() > 0 || open < static_cast<long>(children.size())
+            ? "running"
+            : "accepted";
     const std::string self = "/sweeps/" + sweepId;
     json body = {{"sweepID", sweepId},
                  {"status", state},
@@ -987,10 +1109,13 @@ Response Api::sweepDocument(const std::string& sweepId, int status) {
                  {"total", children.size()},
                  {"counts", counts},
                  {"jobs", table},
-                 {"links", json::array({linkTo(self, "self"), linkTo(self + "/results.csv", "results", "text/csv")})}};
-    const json definition = json::parse(sweep->varyJson, nullptr, false);  // {"vary": …} or {"cases": […]}
+                 {"links", json::array({linkTo(self, "self"),
+                                        linkTo(self + "/results.csv", "results", "text/csv")})}};
+    const json definition =
+        json::parse(sweep->varyJson, nullptr, false);  // {"vary": …} or {"cases": […]}
     if (definition.is_object()) {
-        for (const auto& [k, v] : definition.items()) body[k] = v;
+        for (const auto& [k, v] : definition.items())
+            body[k] = v;
     }
     return jsonResponse(status, body);
 }
@@ -998,7 +1123,8 @@ Response Api::sweepDocument(const std::string& sweepId, int status) {
 Response Api::getSweep(const Request&, const store::User& user, const Params& params) {
     const auto sweep = params.at(0).size() <= 64 ? store_.sweep(params.at(0)) : std::nullopt;
     if (!sweep || (!user.admin && sweep->userId != user.id)) {
-        return problem(404, "no-such-sweep", "No such sweep", "there is no sweep with this id visible to your token");
+        return problem(404, "no-such-sweep", "No such sweep",
+                       "there is no sweep with this id visible to your token");
     }
     return sweepDocument(sweep->id, 200);
 }
@@ -1006,13 +1132,16 @@ Response Api::getSweep(const Request&, const store::User& user, const Params& pa
 Response Api::getSweepCsv(const Request&, const store::User& user, const Params& params) {
     const auto sweep = params.at(0).size() <= 64 ? store_.sweep(params.at(0)) : std::nullopt;
     if (!sweep || (!user.admin && sweep->userId != user.id)) {
-        return problem(404, "no-such-sweep", "No such sweep", "there is no sweep with this id visible to your token");
+        return problem(404, "no-such-sweep", "No such sweep",
+                       "there is no sweep with this id visible to your token");
     }
     std::vector<std::string> axes;
     const json definition = json::parse(sweep->varyJson, nullptr, false);
     if (definition.is_object() && definition.contains("vary") && definition["vary"].is_object()) {
-        for (const auto& [k, v] : definition["vary"].items()) axes.push_back(k);
-    } else if (definition.is_object() && definition.contains("cases") && definition["cases"].is_array()) {
+        for (const auto& [k, v] : definition["vary"].items())
+            axes.push_back(k);
+    } else if (definition.is_object() && definition.contains("cases") &&
+               definition["cases"].is_array()) {
         for (const auto& c : definition["cases"]) {
             if (!c.is_object()) continue;
             for (const auto& [k, v] : c.items()) {
@@ -1026,18 +1155,23 @@ Response Api::getSweepCsv(const Request&, const store::User& user, const Params&
     for (std::size_t i = 0; i < children.size(); ++i) {
         if (children[i].summaryJson.empty()) continue;
         flattenSummary(json::parse(children[i].summaryJson, nullptr, false), "", summaries[i]);
-        for (const auto& [k, v] : summaries[i]) columns.insert(k);
+        for (const auto& [k, v] : summaries[i])
+            columns.insert(k);
     }
     std::ostringstream os;
     os << "index,jobID,status";
-    for (const auto& a : axes) os << ',' << csvField(a);
-    for (const auto& c : columns) os << ',' << csvField(c);
+    for (const auto& a : axes)
+        os << ',' << csvField(a);
+    for (const auto& c : columns)
+        os << ',' << csvField(c);
     os << '\n';
     for (std::size_t i = 0; i < children.size(); ++i) {
         const auto& j = children[i];
-        const json values = json::parse(j.sweepValuesJson.empty() ? "{}" : j.sweepValuesJson, nullptr, false);
+        const json values =
+            json::parse(j.sweepValuesJson.empty() ? "{}" : j.sweepValuesJson, nullptr, false);
         os << j.sweepIndex << ',' << j.id << ',' << j.status;
-        for (const auto& a : axes) os << ',' << csvField(values.is_object() && values.contains(a) ? values[a] : json());
+        for (const auto& a : axes)
+            os << ',' << csvField(values.is_object() && values.contains(a) ? values[a] : json());
         for (const auto& c : columns) {
             const auto it = summaries[i].find(c);
             os << ',' << (it == summaries[i].end() ? std::string() : csvField(it->second));
@@ -1054,10 +1188,13 @@ Response Api::getSweepCsv(const Request&, const store::User& user, const Params&
 Response Api::deleteSweep(const Request&, const store::User& user, const Params& params) {
     const auto sweep = params.at(0).size() <= 64 ? store_.sweep(params.at(0)) : std::nullopt;
     if (!sweep || (!user.admin && sweep->userId != user.id)) {
-        return problem(404, "no-such-sweep", "No such sweep", "there is no sweep with this id visible to your token");
+        return problem(404, "no-such-sweep", "No such sweep",
+                       "there is no sweep with this id visible to your token");
     }
-    for (const auto& id : store_.dismissSweep(sweep->id)) queue_.cancel(id);
-    for (const auto& j : store_.sweepJobs(sweep->id)) events_.publish(j.id);
+    for (const auto& id : store_.dismissSweep(sweep->id))
+        queue_.cancel(id);
+    for (const auto& j : store_.sweepJobs(sweep->id))
+        events_.publish(j.id);
     return sweepDocument(sweep->id, 200);
 }
 

@@ -3,9 +3,8 @@
 // Private to the Beast translation units (HttpServer.cpp, the fuzz target): the one place that
 // turns a Beast message into the transport-independent Request.
 
-#include <cctype>
-
 #include <boost/beast/http.hpp>
+#include <cctype>
 
 #include "mantafsi/http/Message.hpp"
 
@@ -19,7 +18,8 @@ inline Request toRequest(boost::beast::http::request<boost::beast::http::string_
     r.headers.reserve(8);
     for (const auto& f : in) {
         std::string name(f.name_string());
-        for (auto& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        for (auto& c : name)
+            c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
         r.headers.emplace_back(std::move(name), std::string(f.value()));
     }
     r.body = std::move(in.body());

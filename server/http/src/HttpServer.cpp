@@ -2,14 +2,6 @@
 
 #include <unistd.h>
 
-#include <chrono>
-#include <cstdio>
-#include <mutex>
-#include <optional>
-#include <set>
-#include <thread>
-#include <vector>
-
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
@@ -18,6 +10,13 @@
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <thread>
+#include <vector>
 
 #include "BeastBridge.hpp"
 #include "mantafsi/http/Api.hpp"
@@ -44,15 +43,17 @@ struct FileSliceBody {
     static std::uint64_t size(const value_type& v) { return v.length; }
 
     class writer {
-    public:
+      public:
         using const_buffers_type = net::const_buffer;
         template <bool isRequest, class Fields>
-        writer(bhttp::header<isRequest, Fields>&, const value_type& v) : v_(v), pos_(v.offset), remain_(v.length) {}
+        writer(bhttp::header<isRequest, Fields>&, const value_type& v)
+            : v_(v), pos_(v.offset), remain_(v.length) {}
         void init(beast::error_code& ec) { ec = {}; }
         boost::optional<std::pair<const_buffers_type, bool>> get(beast::error_code& ec) {
             ec = {};
             if (remain_ == 0) return boost::none;
-            const std::size_t want = static_cast<std::size_t>(std::min<std::uint64_t>(remain_, sizeof buf_));
+            const std::size_t want =
+                static_cast<std::size_t>(std::min<std::uint64_t>(remain_, sizeof buf_));
             ssize_t n;
             do {
                 n = ::pread(v_.file->fd(), buf_, want, static_cast<off_t>(pos_));
@@ -67,7 +68,7 @@ struct FileSliceBody {
             return {{net::const_buffer(buf_, static_cast<std::size_t>(n)), remain_ > 0}};
         }
 
-    private:
+      private:
         const value_type& v_;
         std::uint64_t pos_;
         std::uint64_t remain_;
@@ -77,7 +78,8 @@ struct FileSliceBody {
 
 template <class Duration>
 std::chrono::steady_clock::duration seconds(Duration s) {
-    return std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(s));
+    return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(s));
 }
 
 class Session;
@@ -94,7 +96,7 @@ struct Shared {
 
 /// One connection: read a request, answer it, repeat while keep-alive; or stream events.
 class Session : public std::enable_shared_from_this<Session> {
-public:
+  public:
     Session(tcp::socket&& socket, Shared& shared)
         : stream_(std::move(socket)), shared_(shared), timer_(stream_.get_executor()) {
         shared_.connections.fetch_add(1);
@@ -107,10 +109,12 @@ public:
     void run() {
         {
             std::lock_guard lock(shared_.mutex);
-            if (shared_.sessions.size() >= 1024) std::erase_if(shared_.sessions, [](const auto& w) { return w.expired(); });
+            if (shared_.sessions.size() >= 1024)
+                std::erase_if(shared_.sessions, [](const auto& w) { return w.expired(); });
             shared_.sessions.insert(weak_from_this());
         }
-        net::dispatch(stream_.get_executor(), beast::bind_front_handler(&Session::doRead, shared_from_this()));
+        net::dispatch(stream_.get_executor(),
+                      beast::bind_front_handler(&Session::doRead, shared_from_this()));
     }
 
     /// Closes the connection from any thread (shutdown).
@@ -124,7 +128,7 @@ public:
         });
     }
 
-private:
+  private:
     const HttpLimits& limits() const { return shared_.api.limits(); }
 
     void doRead() {
@@ -132,35 +136,41 @@ private:
         parser_.emplace();
         parser_->header_limit(static_cast<std::uint32_t>(limits().maxHeaderBytes));
         parser_->body_limit(limits().maxBodyBytes);
-        stream_.expires_after(seconds(firstRequest_ ? limits().requestTimeoutSeconds : limits().idleTimeoutSeconds));
+        stream_.expires_after(
+            seconds(firstRequest_ ? limits().requestTimeoutSeconds : limits().idleTimeoutSeconds));
         firstRequest_ = false;
-        bhttp::async_read_header(stream_, buffer_, *parser_,
-                                 beast::bind_front_handler(&Session::onReadHeader, shared_from_this()));
+        bhttp::async_read_header(
+            stream_, buffer_, *parser_,
+            beast::bind_front_handler(&Session::onReadHeader, shared_from_this()));
     }
 
     void onReadHeader(beast::error_code ec, std::size_t) {
-        if (ec == bhttp::error::end_of_stream || ec == beast::error::timeout || ec == net::error::operation_aborted ||
-            ec == net::error::connection_reset || ec == net::error::eof) {
+        if (ec == bhttp::error::end_of_stream || ec == beast::error::timeout ||
+            ec == net::error::operation_aborted || ec == net::error::connection_reset ||
+            ec == net::error::eof) {
             return doClose();
         }
         if (ec == bhttp::error::body_limit) {
-            // Content-Length above the limit: refused before reading; the connection closes after the answer.
-            return sendTransportProblem(413, "body-too-large", "Request body too large",
-                                        "the body may have at most " + std::to_string(limits().maxBodyBytes) +
-                                            " bytes");
+            // Content-Length above the limit: refused before reading; the connection closes after
+            // the answer.
+            return sendTransportProblem(
+                413, "body-too-large", "Request body too large",
+                "the body may have at most " + std::to_string(limits().maxBodyBytes) + " bytes");
         }
         if (ec == bhttp::error::header_limit) {
             return sendTransportProblem(431, "headers-too-large", "Request headers too large",
                                         "the request line and headers may have at most " +
                                             std::to_string(limits().maxHeaderBytes) + " bytes");
         }
-        if (ec) return sendTransportProblem(400, "bad-request", "Malformed request", "the request is not valid HTTP/1.1");
+        if (ec)
+            return sendTransportProblem(400, "bad-request", "Malformed request",
+                                        "the request is not valid HTTP/1.1");
         const auto& h = parser_->get();
         if (const auto len = parser_->content_length(); len && *len > limits().maxBodyBytes) {
             // Refused before reading: the connection closes after the answer.
-            return sendTransportProblem(413, "body-too-large", "Request body too large",
-                                        "the body may have at most " + std::to_string(limits().maxBodyBytes) +
-                                            " bytes");
+            return sendTransportProblem(
+                413, "body-too-large", "Request body too large",
+                "the body may have at most " + std::to_string(limits().maxBodyBytes) + " bytes");
         }
         stream_.expires_after(seconds(limits().requestTimeoutSeconds));
         if (beast::iequals(h[bhttp::field::expect], "100-continue") && !parser_->is_done()) {
@@ -175,17 +185,19 @@ private:
     }
 
     void doReadBody() {
-        bhttp::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&Session::onRead, shared_from_this()));
+        bhttp::async_read(stream_, buffer_, *parser_,
+                          beast::bind_front_handler(&Session::onRead, shared_from_this()));
     }
 
     void onRead(beast::error_code ec, std::size_t) {
         if (ec == bhttp::error::body_limit) {
-            return sendTransportProblem(413, "body-too-large", "Request body too large",
-                                        "the body may have at most " + std::to_string(limits().maxBodyBytes) +
-                                            " bytes");
+            return sendTransportProblem(
+                413, "body-too-large", "Request body too large",
+                "the body may have at most " + std::to_string(limits().maxBodyBytes) + " bytes");
         }
         if (ec == beast::error::timeout) {
-            return sendTransportProblem(408, "request-timeout", "Request timeout", "the request took too long to arrive");
+            return sendTransportProblem(408, "request-timeout", "Request timeout",
+                                        "the request took too long to arrive");
         }
         if (ec) return doClose();
         auto message = parser_->release();
@@ -197,13 +209,17 @@ private:
         send(std::move(response));
     }
 
-    void sendTransportProblem(int status, const std::string& slug, const std::string& title, const std::string& detail) {
+    void sendTransportProblem(int status,
+                              const std::string& slug,
+                              const std::string& title,
+                              const std::string& detail) {
         keepAlive_ = false;
         head_ = false;
         Request req;
         if (parser_) {
             for (const auto& f : parser_->get()) {
-                if (beast::iequals(f.name_string(), "origin")) req.headers.emplace_back("origin", std::string(f.value()));
+                if (beast::iequals(f.name_string(), "origin"))
+                    req.headers.emplace_back("origin", std::string(f.value()));
             }
         }
         send(shared_.api.transportProblem(req, status, slug, title, detail));
@@ -213,7 +229,8 @@ private:
     void fillHeader(Message& m, const Response& r) {
         m.result(static_cast<unsigned>(r.status));
         m.set(bhttp::field::server, "mantafsi");
-        for (const auto& [k, v] : r.headers) m.set(k, v);
+        for (const auto& [k, v] : r.headers)
+            m.set(k, v);
         m.keep_alive(keepAlive_ && !r.close && !shared_.stopping.load());
     }
 
@@ -246,10 +263,12 @@ private:
     void write(bhttp::response<Body>&& m) {
         auto sp = std::make_shared<bhttp::response<Body>>(std::move(m));
         const bool close = sp->need_eof();
-        bhttp::async_write(stream_, *sp, [self = shared_from_this(), sp, close](beast::error_code ec, std::size_t) {
-            if (ec || close) return self->doClose();
-            self->doRead();
-        });
+        bhttp::async_write(
+            stream_, *sp,
+            [self = shared_from_this(), sp, close](beast::error_code ec, std::size_t) {
+                if (ec || close) return self->doClose();
+                self->doRead();
+            });
     }
 
     // --- Server-Sent Events ------------------------------------------------------------------
@@ -263,22 +282,27 @@ private:
         header->keep_alive(false);
         auto sr = std::make_shared<bhttp::response_serializer<bhttp::empty_body>>(*header);
         stream_.expires_after(seconds(limits().writeTimeoutSeconds));
-        bhttp::async_write_header(stream_, *sr, [self = shared_from_this(), header, sr](beast::error_code ec, std::size_t) {
-            if (ec) return self->doClose();
-            std::weak_ptr<Session> weak = self;
-            auto ex = self->stream_.get_executor();
-            self->sseHandle_ = self->shared_.api.events().subscribe(self->sseJobId_, [weak, ex] {
-                net::post(ex, [weak] {
-                    if (auto s = weak.lock()) s->streamWake();
-                });
+        bhttp::async_write_header(
+            stream_, *sr,
+            [self = shared_from_this(), header, sr](beast::error_code ec, std::size_t) {
+                if (ec) return self->doClose();
+                std::weak_ptr<Session> weak = self;
+                auto ex = self->stream_.get_executor();
+                self->sseHandle_ =
+                    self->shared_.api.events().subscribe(self->sseJobId_, [weak, ex] {
+                        net::post(ex, [weak] {
+                            if (auto s = weak.lock()) s->streamWake();
+                        });
+                    });
+                self->streamWrite("retry: 3000\n\n", false);
             });
-            self->streamWrite("retry: 3000\n\n", false);
-        });
     }
 
     void streamWake() {
-        if (waiting_) timer_.cancel();
-        else wakePending_ = true;
+        if (waiting_)
+            timer_.cancel();
+        else
+            wakePending_ = true;
     }
 
     void streamStep() {
@@ -303,10 +327,11 @@ private:
     void streamWrite(std::string text, bool last) {
         auto buf = std::make_shared<std::string>(std::move(text));
         stream_.expires_after(seconds(limits().writeTimeoutSeconds));
-        net::async_write(stream_, net::buffer(*buf), [self = shared_from_this(), buf, last](beast::error_code ec, std::size_t) {
-            if (ec || last) return self->doClose();
-            self->streamStep();
-        });
+        net::async_write(stream_, net::buffer(*buf),
+                         [self = shared_from_this(), buf, last](beast::error_code ec, std::size_t) {
+                             if (ec || last) return self->doClose();
+                             self->streamStep();
+                         });
     }
 
     void doClose() {
@@ -336,22 +361,29 @@ private:
 }  // namespace
 
 struct HttpServer::Impl {
-    Impl(Api& api, int threadCount) : shared(api), threads(threadCount < 1 ? 1 : threadCount), ioc(threads),
-                                      acceptor(net::make_strand(ioc)), signals(ioc) {}
+    Impl(Api& api, int threadCount)
+        : shared(api),
+          threads(threadCount < 1 ? 1 : threadCount),
+          ioc(threads),
+          acceptor(net::make_strand(ioc)),
+          signals(ioc) {}
 
     void doAccept() {
-        acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
-            if (ec) {
-                if (ec == net::error::operation_aborted || !acceptor.is_open()) return;
-                std::this_thread::sleep_for(std::chrono::milliseconds(10));  // e.g. out of descriptors
-            } else if (shared.stopping.load() || shared.connections.load() >= shared.api.limits().maxConnections) {
-                beast::error_code ignored;
-                socket.close(ignored);
-            } else {
-                std::make_shared<Session>(std::move(socket), shared)->run();
-            }
-            doAccept();
-        });
+        acceptor.async_accept(
+            net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
+                if (ec) {
+                    if (ec == net::error::operation_aborted || !acceptor.is_open()) return;
+                    std::this_thread::sleep_for(
+                        std::chrono::milliseconds(10));  // e.g. out of descriptors
+                } else if (shared.stopping.load() ||
+                           shared.connections.load() >= shared.api.limits().maxConnections) {
+                    beast::error_code ignored;
+                    socket.close(ignored);
+                } else {
+                    std::make_shared<Session>(std::move(socket), shared)->run();
+                }
+                doAccept();
+            });
     }
 
     Shared shared;
@@ -367,14 +399,18 @@ HttpServer::HttpServer(Api& api, const std::string& host, unsigned short port, i
     : impl_(std::make_unique<Impl>(api, threads)) {
     beast::error_code ec;
     const auto address = net::ip::make_address(host, ec);
-    if (ec) throw std::runtime_error("'" + host + "' is not an IP address; use e.g. 127.0.0.1 or 0.0.0.0");
+    if (ec)
+        throw std::runtime_error("'" + host +
+                                 "' is not an IP address; use e.g. 127.0.0.1 or 0.0.0.0");
     const tcp::endpoint endpoint{address, port};
     auto& a = impl_->acceptor;
     a.open(endpoint.protocol(), ec);
     if (!ec) a.set_option(net::socket_base::reuse_address(true), ec);
     if (!ec) a.bind(endpoint, ec);
     if (!ec) a.listen(net::socket_base::max_listen_connections, ec);
-    if (ec) throw std::runtime_error("cannot listen on " + host + ":" + std::to_string(port) + ": " + ec.message());
+    if (ec)
+        throw std::runtime_error("cannot listen on " + host + ":" + std::to_string(port) + ": " +
+                                 ec.message());
 }
 
 HttpServer::~HttpServer() {
@@ -389,7 +425,8 @@ unsigned short HttpServer::port() const {
 void HttpServer::start() {
     impl_->guard.emplace(impl_->ioc.get_executor());
     impl_->doAccept();
-    for (int i = 0; i < impl_->threads; ++i) impl_->pool.emplace_back([this] { impl_->ioc.run(); });
+    for (int i = 0; i < impl_->threads; ++i)
+        impl_->pool.emplace_back([this] { impl_->ioc.run(); });
 }
 
 void HttpServer::onSignal(std::function<void(int)> handler) {
@@ -417,7 +454,8 @@ void HttpServer::stop() {
         }
         impl_->shared.sessions.clear();
     }
-    for (auto& s : live) s->shutdownNow();
+    for (auto& s : live)
+        s->shutdownNow();
     live.clear();
     impl_->guard.reset();
     // Sessions end once their sockets close; a session stuck in a write gives up at its timeout,
@@ -427,7 +465,8 @@ void HttpServer::stop() {
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     impl_->ioc.stop();
-    for (auto& t : impl_->pool) t.join();
+    for (auto& t : impl_->pool)
+        t.join();
     impl_->pool.clear();
 }
 

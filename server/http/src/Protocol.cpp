@@ -14,8 +14,10 @@ namespace mantafsi::http {
 namespace {
 
 std::string_view trim(std::string_view s) {
-    while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+    while (!s.empty() && (s.front() == ' ' || s.front() == '\t'))
+        s.remove_prefix(1);
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\t'))
+        s.remove_suffix(1);
     return s;
 }
 
@@ -130,7 +132,8 @@ std::string sseEvent(std::string_view id, std::string_view event, std::string_vi
     std::size_t start = 0;
     for (;;) {
         const auto nl = data.find('\n', start);
-        std::string_view line = data.substr(start, nl == std::string_view::npos ? std::string_view::npos : nl - start);
+        std::string_view line =
+            data.substr(start, nl == std::string_view::npos ? std::string_view::npos : nl - start);
         if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
         out.append("data: ").append(line).append("\n");
         if (nl == std::string_view::npos) break;
@@ -168,8 +171,8 @@ std::string percentEncode(std::string_view s) {
     std::string out;
     for (const char ch : s) {
         const auto c = static_cast<unsigned char>(ch);
-        if ((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-' || c == '.' ||
-            c == '_' || c == '~') {
+        if ((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
+            c == '-' || c == '.' || c == '_' || c == '~') {
             out.push_back(ch);
         } else {
             out.push_back('%');
@@ -211,9 +214,12 @@ int jsonNestingDepth(std::string_view text, int limit) {
     bool inString = false, escaped = false;
     for (const char c : text) {
         if (inString) {
-            if (escaped) escaped = false;
-            else if (c == '\\') escaped = true;
-            else if (c == '"') inString = false;
+            if (escaped)
+                escaped = false;
+            else if (c == '\\')
+                escaped = true;
+            else if (c == '"')
+                inString = false;
             continue;
         }
         if (c == '"') {
@@ -234,14 +240,15 @@ std::string rfc3339(std::int64_t micros) {
     gmtime_r(&secs, &tm);
     char buf[64];
     const int ms = static_cast<int>((micros / 1000) % 1000);
-    std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1,
-                  tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, ms);
+    std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900,
+                  tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, ms);
     return buf;
 }
 
 std::string_view mediaTypeForFile(std::string_view name) {
     const auto dot = name.rfind('.');
-    const std::string_view ext = dot == std::string_view::npos ? std::string_view() : name.substr(dot + 1);
+    const std::string_view ext =
+        dot == std::string_view::npos ? std::string_view() : name.substr(dot + 1);
     if (ext == "html" || ext == "htm") return "text/html; charset=utf-8";
     if (ext == "js" || ext == "mjs") return "text/javascript; charset=utf-8";
     if (ext == "css") return "text/css; charset=utf-8";

@@ -5,9 +5,10 @@
 namespace mantafsi::jobs {
 
 EventHub::EventHub() {
-    startVersion_ = static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
-                                                   std::chrono::system_clock::now().time_since_epoch())
-                                                   .count());
+    startVersion_ =
+        static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+                                       std::chrono::system_clock::now().time_since_epoch())
+                                       .count());
     nextVersion_ = startVersion_ + 1;
 }
 
@@ -34,10 +35,12 @@ void EventHub::publish(const std::string& jobId, bool final) {
         auto& e = entries_[jobId];
         e.version = nextVersion_++;
         toCall.reserve(e.listeners.size());
-        for (const auto& [h, l] : e.listeners) toCall.push_back(l);
+        for (const auto& [h, l] : e.listeners)
+            toCall.push_back(l);
         if (final && e.listeners.empty()) entries_.erase(jobId);
     }
-    for (const auto& l : toCall) l();
+    for (const auto& l : toCall)
+        l();
 }
 
 std::uint64_t EventHub::version(const std::string& jobId) const {

@@ -3,9 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <system_error>
-
 #include <nlohmann/json.hpp>
+#include <system_error>
 
 #include "mantafsi/jobs/EventHub.hpp"
 #include "mantafsi/jobs/Metrics.hpp"
@@ -35,8 +34,8 @@ void removeTree(const fs::path& p) {
 /// fsync every directory below `root` (files are synced while hashed) and `root` itself.
 void syncDirectories(const fs::path& root) {
     std::error_code ec;
-    for (fs::recursive_directory_iterator it(root, fs::directory_options::none, ec), end; !ec && it != end;
-         it.increment(ec)) {
+    for (fs::recursive_directory_iterator it(root, fs::directory_options::none, ec), end;
+         !ec && it != end; it.increment(ec)) {
         if (it->is_directory(ec) && !it->is_symlink(ec)) store::fsyncPath(it->path());
     }
     store::fsyncPath(root);
@@ -44,9 +43,15 @@ void syncDirectories(const fs::path& root) {
 
 }  // namespace
 
-JobQueue::JobQueue(store::Store& store, EventHub& events, Metrics& metrics, Executor executor,
+JobQueue::JobQueue(store::Store& store,
+                   EventHub& events,
+                   Metrics& metrics,
+                   Executor executor,
                    QueueOptions options)
-    : store_(store), events_(events), metrics_(metrics), executor_(std::move(executor)),
+    : store_(store),
+      events_(events),
+      metrics_(metrics),
+      executor_(std::move(executor)),
       options_(std::move(options)) {}
 
 JobQueue::~JobQueue() {
@@ -64,7 +69,8 @@ void JobQueue::start() {
     fs::create_directories(options_.dataDir / "results");
     std::lock_guard lock(mutex_);
     stopping_ = false;
-    for (int i = 0; i < options_.workers; ++i) threads_.emplace_back([this] { workerLoop(); });
+    for (int i = 0; i < options_.workers; ++i)
+        threads_.emplace_back([this] { workerLoop(); });
 }
 
 void JobQueue::wake() {
@@ -97,7 +103,8 @@ void JobQueue::drain() {
         threads.swap(threads_);
     }
     wakeup_.notify_all();
-    for (auto& t : threads) t.join();
+    for (auto& t : threads)
+        t.join();
 }
 
 std::optional<LiveProgress> JobQueue::live(const std::string& jobId) const {
@@ -170,12 +177,14 @@ void JobQueue::runOne(const std::string& jobId, int attempt, const std::string& 
             state->reason.compare_exchange_strong(expected, static_cast<int>(StopReason::WallTime));
             state->cancel.store(true);
         }
-        if (std::chrono::duration<double>(now - lastPersist).count() >= options_.progressPersistSeconds) {
+        if (std::chrono::duration<double>(now - lastPersist).count() >=
+            options_.progressPersistSeconds) {
             lastPersist = now;
             try {
                 store_.saveProgress(jobId, percent, message);
             } catch (const std::exception& e) {
-                std::fprintf(stderr, "mantafsi: saving progress of %s failed: %s\n", jobId.c_str(), e.what());
+                std::fprintf(stderr, "mantafsi: saving progress of %s failed: %s\n", jobId.c_str(),
+                             e.what());
             }
         }
         events_.publish(jobId);
@@ -200,17 +209,20 @@ void JobQueue::runOne(const std::string& jobId, int attempt, const std::string& 
             outcome = executor_(document, work, runOptions, progress, state->cancel);
         }
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "mantafsi: job %s stopped with an internal error: %s\n", jobId.c_str(), e.what());
+        std::fprintf(stderr, "mantafsi: job %s stopped with an internal error: %s\n", jobId.c_str(),
+                     e.what());
         crashed = true;
     } catch (...) {
-        std::fprintf(stderr, "mantafsi: job %s stopped with an unknown internal error\n", jobId.c_str());
+        std::fprintf(stderr, "mantafsi: job %s stopped with an unknown internal error\n",
+                     jobId.c_str());
         crashed = true;
     }
     const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     const auto reason = static_cast<StopReason>(state->reason.load());
 
     try {
-        if (!crashed && reason == StopReason::Shutdown && outcome.status == runner::Outcome::Status::Cancelled) {
+        if (!crashed && reason == StopReason::Shutdown &&
+            outcome.status == runner::Outcome::Status::Cancelled) {
             removeTree(work);
             store_.requeue(jobId, "re-queued: the server is shutting down");
         } else {
@@ -226,14 +238,16 @@ void JobQueue::runOne(const std::string& jobId, int attempt, const std::string& 
                 message = "finished";
             } else if (outcome.status == runner::Outcome::Status::Failed) {
                 finalStatus = store::status::kFailed;
-                failureKind = outcome.failureKind.empty() ? std::string("RunFailed") : outcome.failureKind;
+                failureKind =
+                    outcome.failureKind.empty() ? std::string("RunFailed") : outcome.failureKind;
                 failureMessage = outcome.message;
                 incomplete = true;
             } else if (reason == StopReason::WallTime) {
                 finalStatus = store::status::kFailed;
                 failureKind = "WallTimeExceeded";
                 failureMessage = "the run exceeded the wall-time limit of " +
-                                 std::to_string(static_cast<long>(options_.wallTimeLimitSeconds)) + " s";
+                                 std::to_string(static_cast<long>(options_.wallTimeLimitSeconds)) +
+                                 " s";
                 incomplete = true;
             } else {
                 finalStatus = store::status::kDismissed;
@@ -250,28 +264,34 @@ void JobQueue::runOne(const std::string& jobId, int attempt, const std::string& 
                     if (finalStatus == store::status::kSuccessful) {
                         finalStatus = store::status::kFailed;
                         failureKind = "ArtifactMissing";
-                        failureMessage = "the run reported a result file it did not write: " + a.name;
+                        failureMessage =
+                            "the run reported a result file it did not write: " + a.name;
                         incomplete = true;
                     }
                     continue;
                 }
-                rows.push_back({a.name, a.mediaType.empty() ? std::string("application/octet-stream") : a.mediaType,
-                                a.role, d->size, d->sha256, resultsDirName(jobId) + "/" + a.name});
+                rows.push_back(
+                    {a.name,
+                     a.mediaType.empty() ? std::string("application/octet-stream") : a.mediaType,
+                     a.role, d->size, d->sha256, resultsDirName(jobId) + "/" + a.name});
             }
             if (fs::exists(work)) {
                 syncDirectories(work);
                 fs::rename(work, final);
                 store::fsyncPath(final.parent_path());
             }
-            if (finalStatus == store::status::kFailed && message.empty()) message = "failed: " + failureKind;
-            const std::string summary = outcome.summary.is_null() ? std::string() : outcome.summary.dump();
-            store_.finishJob(jobId, finalStatus, message, failureKind, failureMessage, outcome.failedStep,
-                             incomplete, summary, rows);
+            if (finalStatus == store::status::kFailed && message.empty())
+                message = "failed: " + failureKind;
+            const std::string summary =
+                outcome.summary.is_null() ? std::string() : outcome.summary.dump();
+            store_.finishJob(jobId, finalStatus, message, failureKind, failureMessage,
+                             outcome.failedStep, incomplete, summary, rows);
             metrics_.recordJob(finalStatus, seconds);
         }
     } catch (const std::exception& e) {
         // The job stays "running" in the store; the next start re-queues it.
-        std::fprintf(stderr, "mantafsi: recording the outcome of job %s failed: %s\n", jobId.c_str(), e.what());
+        std::fprintf(stderr, "mantafsi: recording the outcome of job %s failed: %s\n",
+                     jobId.c_str(), e.what());
     }
     {
         std::lock_guard lock(mutex_);

@@ -7,19 +7,25 @@ namespace mantafsi::jobs {
 void Metrics::countResponse(int status) {
     if (status >= 100 && status < 600) {
         responsesByCode_[static_cast<std::size_t>(status)].fetch_add(1, std::memory_order_relaxed);
-        responsesByClass_[static_cast<std::size_t>(status / 100)].fetch_add(1, std::memory_order_relaxed);
+        responsesByClass_[static_cast<std::size_t>(status / 100)].fetch_add(
+            1, std::memory_order_relaxed);
     }
 }
 
 void Metrics::recordJob(const std::string& finalStatus, double seconds) {
-    if (finalStatus == "successful") successful_.fetch_add(1, std::memory_order_relaxed);
-    else if (finalStatus == "failed") failed_.fetch_add(1, std::memory_order_relaxed);
-    else dismissed_.fetch_add(1, std::memory_order_relaxed);
+    if (finalStatus == "successful")
+        successful_.fetch_add(1, std::memory_order_relaxed);
+    else if (finalStatus == "failed")
+        failed_.fetch_add(1, std::memory_order_relaxed);
+    else
+        dismissed_.fetch_add(1, std::memory_order_relaxed);
     std::size_t b = 0;
-    while (b < kDurationBuckets.size() && seconds > kDurationBuckets[b]) ++b;
+    while (b < kDurationBuckets.size() && seconds > kDurationBuckets[b])
+        ++b;
     durationBuckets_[b].fetch_add(1, std::memory_order_relaxed);
     durationCount_.fetch_add(1, std::memory_order_relaxed);
-    durationSumMillis_.fetch_add(static_cast<std::uint64_t>(seconds * 1000.0), std::memory_order_relaxed);
+    durationSumMillis_.fetch_add(static_cast<std::uint64_t>(seconds * 1000.0),
+                                 std::memory_order_relaxed);
 }
 
 std::string Metrics::prometheusText() const {
@@ -40,11 +46,13 @@ std::string Metrics::prometheusText() const {
     std::uint64_t cumulative = 0;
     for (std::size_t b = 0; b < kDurationBuckets.size(); ++b) {
         cumulative += durationBuckets_[b].load(std::memory_order_relaxed);
-        os << "mantafsi_job_duration_seconds_bucket{le=\"" << kDurationBuckets[b] << "\"} " << cumulative << '\n';
+        os << "mantafsi_job_duration_seconds_bucket{le=\"" << kDurationBuckets[b] << "\"} "
+           << cumulative << '\n';
     }
     cumulative += durationBuckets_.back().load(std::memory_order_relaxed);
     os << "mantafsi_job_duration_seconds_bucket{le=\"+Inf\"} " << cumulative << '\n'
-       << "mantafsi_job_duration_seconds_sum " << static_cast<double>(durationSumMillis_.load()) / 1000.0 << '\n'
+       << "mantafsi_job_duration_seconds_sum "
+       << static_cast<double>(durationSumMillis_.load()) / 1000.0 << '\n'
        << "mantafsi_job_duration_seconds_count " << durationCount_.load() << '\n';
     return os.str();
 }

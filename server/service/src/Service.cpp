@@ -34,27 +34,28 @@ namespace {
 
 /// Holds an exclusive lock on DATA_DIR/lock so two servers never share a data directory.
 class DataDirLock {
-public:
+  public:
     explicit DataDirLock(const fs::path& dir) {
         const fs::path p = dir / "lock";
         fd_ = ::open(p.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600);
         if (fd_ < 0 || ::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
             if (fd_ >= 0) ::close(fd_);
-            throw std::runtime_error("another mantafsi server uses the data directory " + dir.string());
+            throw std::runtime_error("another mantafsi server uses the data directory " +
+                                     dir.string());
         }
     }
     ~DataDirLock() { ::close(fd_); }
     DataDirLock(const DataDirLock&) = delete;
     DataDirLock& operator=(const DataDirLock&) = delete;
 
-private:
+  private:
     int fd_ = -1;
 };
 
 /// Deletes finished jobs and sweeps past the retention time, rows first (a crash then leaves
 /// only unreferenced files, never rows without files).
 class Retention {
-public:
+  public:
     Retention(store::Store& store, const fs::path& dataDir, double days, double every)
         : store_(store), dataDir_(dataDir), days_(days), every_(every) {
         if (days_ > 0) thread_ = std::thread([this] { loop(); });
@@ -70,7 +71,7 @@ public:
     Retention(const Retention&) = delete;
     Retention& operator=(const Retention&) = delete;
 
-private:
+  private:
     void loop() {
         std::unique_lock lock(mutex_);
         while (!stop_) {
@@ -95,7 +96,8 @@ private:
             removeFiles(id);
         }
         for (const auto& id : store_.expiredSweeps(before, 100)) {
-            for (const auto& child : store_.deleteSweep(id)) removeFiles(child);
+            for (const auto& child : store_.deleteSweep(id))
+                removeFiles(child);
         }
     }
 
@@ -119,7 +121,8 @@ fs::path defaultStaticDir() {
     std::error_code ec;
     const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
     if (!ec) {
-        const fs::path installed = exe.parent_path().parent_path() / "share" / "mantafsi" / "web-static";
+        const fs::path installed =
+            exe.parent_path().parent_path() / "share" / "mantafsi" / "web-static";
         if (fs::is_directory(installed, ec)) return installed;
     }
     return MANTAFSI_SOURCE_WEB_STATIC;
@@ -146,15 +149,16 @@ int runService(const ServiceConfig& config, jobs::Executor executor, std::ostrea
     }
     const auto [requeued, failed] = store.recoverInterrupted(config.maxAttempts);
     if (!requeued.empty() || !failed.empty()) {
-        log << "mantafsi: recovered " << requeued.size() << " interrupted job(s) into the queue, " << failed.size()
-            << " failed after " << config.maxAttempts << " attempts\n";
+        log << "mantafsi: recovered " << requeued.size() << " interrupted job(s) into the queue, "
+            << failed.size() << " failed after " << config.maxAttempts << " attempts\n";
     }
 
     const int workers = config.workers > 0 ? config.workers : hardwareThreads();
     jobs::QueueOptions q;
     q.dataDir = dataDir;
     q.workers = workers;
-    q.solverThreads = config.solverThreads > 0 ? config.solverThreads : std::max(1, hardwareThreads() / workers);
+    q.solverThreads =
+        config.solverThreads > 0 ? config.solverThreads : std::max(1, hardwareThreads() / workers);
     q.maxRunningPerUser = config.maxRunningPerUser > 0 ? config.maxRunningPerUser : workers;
     q.wallTimeLimitSeconds = config.wallTimeLimitSeconds;
 
@@ -178,13 +182,14 @@ int runService(const ServiceConfig& config, jobs::Executor executor, std::ostrea
     queue.start();
     server.start();
     Retention retention(store, dataDir, config.retentionDays, config.retentionCheckSeconds);
-    log << "mantafsi: " << workers << " worker(s) x " << q.solverThreads << " solver thread(s); data in "
-        << dataDir.string() << "\n"
-        << "mantafsi: listening on http://" << config.host << ":" << server.port() << "/" << std::endl;
+    log << "mantafsi: " << workers << " worker(s) x " << q.solverThreads
+        << " solver thread(s); data in " << dataDir.string() << "\n"
+        << "mantafsi: listening on http://" << config.host << ":" << server.port() << "/"
+        << std::endl;
 
     const int signal = stopped.get();
-    log << "mantafsi: signal " << signal << ": draining (new jobs get 503; running jobs return to the queue)"
-        << std::endl;
+    log << "mantafsi: signal " << signal
+        << ": draining (new jobs get 503; running jobs return to the queue)" << std::endl;
     api.setDraining(true);
     queue.drain();
     server.stop();

@@ -1,10 +1,9 @@
 #include "mantafsi/service/ServiceCli.hpp"
 
+#include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <iostream>
 #include <memory>
-
-#include <CLI/CLI.hpp>
 
 #include "mantafsi/service/Service.hpp"
 
@@ -29,45 +28,79 @@ void addServiceCommands(CLI::App& app, jobs::Executor executor, int& exitCode) {
     config->dataDir = defaultDataDir();
     auto dataDir = std::make_shared<std::string>(config->dataDir.string());
     auto staticDir = std::make_shared<std::string>();
-    auto* serve = app.add_subcommand("serve", "Run the HTTP service (job queue, SQLite store, REST API, viewer)");
+    auto* serve = app.add_subcommand(
+        "serve", "Run the HTTP service (job queue, SQLite store, REST API, viewer)");
     serve->add_option("--host", config->host, "Address to listen on")->capture_default_str();
-    serve->add_option("--port", config->port, "Port (0 picks a free one; the chosen port is printed)")
+    serve
+        ->add_option("--port", config->port,
+                     "Port (0 picks a free one; the chosen port is printed)")
         ->capture_default_str();
-    serve->add_option("--data-dir", *dataDir, "Database, results and the admin token (env MANTAFSI_DATA_DIR)")
+    serve
+        ->add_option("--data-dir", *dataDir,
+                     "Database, results and the admin token (env MANTAFSI_DATA_DIR)")
         ->capture_default_str();
     serve->add_option("--workers", config->workers, "Jobs running at once (0 = number of cores)")
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str();
-    serve->add_option("--solver-threads", config->solverThreads, "Solver threads per job (0 = cores / workers)")
+    serve
+        ->add_option("--solver-threads", config->solverThreads,
+                     "Solver threads per job (0 = cores / workers)")
         ->check(CLI::NonNegativeNumber);
-    serve->add_option("--http-threads", config->httpThreads, "Network threads")->check(CLI::PositiveNumber)
+    serve->add_option("--http-threads", config->httpThreads, "Network threads")
+        ->check(CLI::PositiveNumber)
         ->capture_default_str();
-    serve->add_option("--static-dir", *staticDir, "Directory of the browser viewer (default: installed or source web-static/)");
-    serve->add_option("--cors-origin", config->corsOrigins, "Origin allowed cross-origin access (repeatable)");
+    serve->add_option("--static-dir", *staticDir,
+                      "Directory of the browser viewer (default: installed or source web-static/)");
+    serve->add_option("--cors-origin", config->corsOrigins,
+                      "Origin allowed cross-origin access (repeatable)");
     auto& l = config->limits;
-    serve->add_option("--max-body-bytes", l.maxBodyBytes, "Largest request body (413 above)")->capture_default_str();
-    serve->add_option("--max-header-bytes", l.maxHeaderBytes, "Largest request head (431 above)")->capture_default_str();
-    serve->add_option("--request-timeout", l.requestTimeoutSeconds, "Seconds to receive one request")->capture_default_str();
-    serve->add_option("--idle-timeout", l.idleTimeoutSeconds, "Seconds a keep-alive connection may idle")->capture_default_str();
-    serve->add_option("--sse-heartbeat", l.sseHeartbeatSeconds, "Seconds between heartbeats on event streams")
+    serve->add_option("--max-body-bytes", l.maxBodyBytes, "Largest request body (413 above)")
         ->capture_default_str();
-    serve->add_option("--max-queued-per-user", l.maxQueuedPerUser, "Jobs one user may have waiting (429 above)")
+    serve->add_option("--max-header-bytes", l.maxHeaderBytes, "Largest request head (431 above)")
         ->capture_default_str();
-    serve->add_option("--max-running-per-user", config->maxRunningPerUser, "Jobs of one user running at once (0 = workers)");
-    serve->add_option("--wall-time-limit", config->wallTimeLimitSeconds, "Seconds one job may run (0 = unlimited)")
+    serve
+        ->add_option("--request-timeout", l.requestTimeoutSeconds, "Seconds to receive one request")
         ->capture_default_str();
-    serve->add_option("--max-cost-core-hours", l.maxCostCoreHours, "Largest estimated cost of one case (422 above)")
+    serve
+        ->add_option("--idle-timeout", l.idleTimeoutSeconds,
+                     "Seconds a keep-alive connection may idle")
         ->capture_default_str();
-    serve->add_option("--max-sweep-cases", l.maxSweepCases, "Cases one sweep may expand to")->capture_default_str();
-    serve->add_option("--max-attempts", config->maxAttempts, "Starts of an interrupted job before it fails")
+    serve
+        ->add_option("--sse-heartbeat", l.sseHeartbeatSeconds,
+                     "Seconds between heartbeats on event streams")
+        ->capture_default_str();
+    serve
+        ->add_option("--max-queued-per-user", l.maxQueuedPerUser,
+                     "Jobs one user may have waiting (429 above)")
+        ->capture_default_str();
+    serve->add_option("--max-running-per-user", config->maxRunningPerUser,
+                      "Jobs of one user running at once (0 = workers)");
+    serve
+        ->add_option("--wall-time-limit", config->wallTimeLimitSeconds,
+                     "Seconds one job may run (0 = unlimited)")
+        ->capture_default_str();
+    serve
+        ->add_option("--max-cost-core-hours", l.maxCostCoreHours,
+                     "Largest estimated cost of one case (422 above)")
+        ->capture_default_str();
+    serve->add_option("--max-sweep-cases", l.maxSweepCases, "Cases one sweep may expand to")
+        ->capture_default_str();
+    serve
+        ->add_option("--max-attempts", config->maxAttempts,
+                     "Starts of an interrupted job before it fails")
         ->check(CLI::PositiveNumber)
         ->capture_default_str();
-    serve->add_option("--retention-days", config->retentionDays, "Days finished jobs are kept (0 = forever)")
+    serve
+        ->add_option("--retention-days", config->retentionDays,
+                     "Days finished jobs are kept (0 = forever)")
         ->capture_default_str();
-    serve->add_option("--retention-interval", config->retentionCheckSeconds, "Seconds between retention passes")
+    serve
+        ->add_option("--retention-interval", config->retentionCheckSeconds,
+                     "Seconds between retention passes")
         ->check(CLI::PositiveNumber)
         ->capture_default_str();
-    serve->add_option("--max-connections", l.maxConnections, "Open connections at most")->capture_default_str();
+    serve->add_option("--max-connections", l.maxConnections, "Open connections at most")
+        ->capture_default_str();
     serve->callback([config, dataDir, staticDir, executor, &exitCode] {
         config->dataDir = *dataDir;
         config->staticDir = *staticDir;
@@ -84,9 +117,12 @@ void addServiceCommands(CLI::App& app, jobs::Executor executor, int& exitCode) {
     auto user = std::make_shared<std::string>();
     auto admin = std::make_shared<bool>(false);
     auto tokenDataDir = std::make_shared<std::string>(defaultDataDir());
-    auto* create = token->add_subcommand("create", "Issue a token for USER and print it (shown once; stored hashed)");
+    auto* create = token->add_subcommand(
+        "create", "Issue a token for USER and print it (shown once; stored hashed)");
     create->add_option("USER", *user, "User name (created if new)")->required();
-    create->add_option("--data-dir", *tokenDataDir, "Data directory of the service (env MANTAFSI_DATA_DIR)")
+    create
+        ->add_option("--data-dir", *tokenDataDir,
+                     "Data directory of the service (env MANTAFSI_DATA_DIR)")
         ->capture_default_str();
     create->add_flag("--admin", *admin, "The user may see every job");
     create->callback([user, admin, tokenDataDir, &exitCode] {

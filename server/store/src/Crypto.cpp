@@ -1,10 +1,10 @@
 #include "mantafsi/store/Crypto.hpp"
 
-#include <array>
-#include <stdexcept>
-
 #include <openssl/evp.h>
 #include <openssl/rand.h>
+
+#include <array>
+#include <stdexcept>
 
 namespace mantafsi::store {
 
@@ -41,10 +41,10 @@ std::string randomHex(std::size_t bytes) {
 
 std::string newUuid() {
     std::string h = randomHex(16);
-    h[12] = '4';                                      // version 4
+    h[12] = '4';                                                  // version 4
     h[16] = "89ab"[std::stoi(h.substr(16, 1), nullptr, 16) & 3];  // RFC 4122 variant
-    return h.substr(0, 8) + "-" + h.substr(8, 4) + "-" + h.substr(12, 4) + "-" + h.substr(16, 4) + "-" +
-           h.substr(20, 12);
+    return h.substr(0, 8) + "-" + h.substr(8, 4) + "-" + h.substr(12, 4) + "-" + h.substr(16, 4) +
+           "-" + h.substr(20, 12);
 }
 
 std::string newToken() {

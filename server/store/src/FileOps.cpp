@@ -1,6 +1,7 @@
 #include "mantafsi/store/FileOps.hpp"
 
 #include <fcntl.h>
+#include <openssl/evp.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -8,8 +9,6 @@
 #include <cstring>
 #include <stdexcept>
 #include <vector>
-
-#include <openssl/evp.h>
 
 #include "mantafsi/store/Crypto.hpp"
 

@@ -1,10 +1,10 @@
 #include "mantafsi/store/Store.hpp"
 
+#include <sqlite3.h>
+
 #include <chrono>
 #include <stdexcept>
 #include <string_view>
-
-#include <sqlite3.h>
 
 #include "mantafsi/store/Crypto.hpp"
 
@@ -93,8 +93,10 @@ constexpr const char* kMigrations[] = {
 };
 
 constexpr const char* kJobColumns =
-    "seq, id, user_id, coalesce(sweep_id, ''), sweep_index, status, progress, message, created, started, "
-    "finished, updated, attempt, failure_kind, failure_message, failed_step, incomplete, cancel_requested, cost, "
+    "seq, id, user_id, coalesce(sweep_id, ''), sweep_index, status, progress, message, created, "
+    "started, "
+    "finished, updated, attempt, failure_kind, failure_message, failed_step, incomplete, "
+    "cancel_requested, cost, "
     "summary, sweep_values";
 
 }  // namespace
@@ -149,13 +151,14 @@ struct Store::Statement {
     double dbl(int c) const { return sqlite3_column_double(s, c); }
     std::string text(int c) const {
         const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(s, c));
-        return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(s, c))) : std::string();
+        return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(s, c)))
+                 : std::string();
     }
 };
 
 /// BEGIN IMMEDIATE … COMMIT; rolls back when left without commit().
 class Store::Txn {
-public:
+  public:
     explicit Txn(Store& st) : st_(st) { st_.exec("BEGIN IMMEDIATE"); }
     Txn(const Txn&) = delete;
     Txn& operator=(const Txn&) = delete;
@@ -167,7 +170,7 @@ public:
         done_ = true;
     }
 
-private:
+  private:
     Store& st_;
     bool done_ = false;
 };
@@ -203,7 +206,8 @@ JobRow readJob(const auto& q) {
 }  // namespace
 
 Store::Store(const std::filesystem::path& dbFile) {
-    if (sqlite3_open_v2(dbFile.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
+    if (sqlite3_open_v2(dbFile.c_str(), &db_,
+                        SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
                         nullptr) != SQLITE_OK) {
         const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
         sqlite3_close(db_);
@@ -218,7 +222,8 @@ Store::Store(const std::filesystem::path& dbFile) {
 }
 
 Store::~Store() {
-    for (auto& [sql, s] : statements_) sqlite3_finalize(s);
+    for (auto& [sql, s] : statements_)
+        sqlite3_finalize(s);
     if (db_) {
         // A clean close checkpoints the WAL into the main file.
         sqlite3_close(db_);
@@ -262,14 +267,16 @@ void Store::migrate() {
     constexpr int kLatest = static_cast<int>(std::size(kMigrations));
     if (version > kLatest) {
         throw std::runtime_error("the job database has schema version " + std::to_string(version) +
-                                 ", newer than this mantafsi understands (" + std::to_string(kLatest) +
-                                 "); upgrade mantafsi");
+                                 ", newer than this mantafsi understands (" +
+                                 std::to_string(kLatest) + "); upgrade mantafsi");
     }
-    for (int v = version; v < kLatest; ++v) exec(kMigrations[v]);
+    for (int v = version; v < kLatest; ++v)
+        exec(kMigrations[v]);
     if (version != kLatest) exec(("PRAGMA user_version=" + std::to_string(kLatest)).c_str());
     txn.commit();
     // Statements prepared before a schema change would be re-prepared anyway; start clean.
-    for (auto& [sql, s] : statements_) sqlite3_finalize(s);
+    for (auto& [sql, s] : statements_)
+        sqlite3_finalize(s);
     statements_.clear();
 }
 
@@ -283,7 +290,8 @@ std::string Store::integrityCheck() {
     std::lock_guard lock(mutex_);
     Statement q(db_, prepare("PRAGMA integrity_check"));
     std::string out;
-    while (q.step()) out += (out.empty() ? "" : "\n") + q.text(0);
+    while (q.step())
+        out += (out.empty() ? "" : "\n") + q.text(0);
     return out;
 }
 
@@ -316,22 +324,27 @@ std::string Store::createToken(const std::string& userName, bool admin) {
 
 std::optional<User> Store::userForTokenHash(const std::string& tokenHash) {
     std::lock_guard lock(mutex_);
-    Statement q(db_, prepare("SELECT u.id, u.name, u.admin FROM tokens t JOIN users u ON u.id = t.user_id "
-                             "WHERE t.hash = ?"));
+    Statement q(
+        db_, prepare("SELECT u.id, u.name, u.admin FROM tokens t JOIN users u ON u.id = t.user_id "
+                     "WHERE t.hash = ?"));
     q.bind(tokenHash);
     if (!q.step()) return std::nullopt;
     return User{q.i64(0), q.text(1), q.i64(2) != 0};
 }
 
-InsertResult Store::insertJobs(std::int64_t userId, const std::vector<NewJob>& jobs, const SweepRow* sweep,
-                               const std::string& idempotencyKey, const std::string& requestHash,
+InsertResult Store::insertJobs(std::int64_t userId,
+                               const std::vector<NewJob>& jobs,
+                               const SweepRow* sweep,
+                               const std::string& idempotencyKey,
+                               const std::string& requestHash,
                                long maxQueuedPerUser) {
     InsertResult result;
     std::lock_guard lock(mutex_);
     setDurable(true);
     Txn txn(*this);
     if (!idempotencyKey.empty()) {
-        Statement q(db_, prepare("SELECT request_hash, kind, target FROM idempotency WHERE user_id = ? AND key = ?"));
+        Statement q(db_, prepare("SELECT request_hash, kind, target FROM idempotency WHERE user_id "
+                                 "= ? AND key = ?"));
         q.bind(userId).bind(idempotencyKey);
         if (q.step()) {
             if (q.text(0) != requestHash) {
@@ -346,9 +359,11 @@ InsertResult Store::insertJobs(std::int64_t userId, const std::vector<NewJob>& j
                 exists = e.step();
                 if (exists) result.jobIds.push_back(target);
             } else {
-                Statement e(db_, prepare("SELECT id FROM jobs WHERE sweep_id = ? ORDER BY sweep_index"));
+                Statement e(db_,
+                            prepare("SELECT id FROM jobs WHERE sweep_id = ? ORDER BY sweep_index"));
                 e.bind(target);
-                while (e.step()) result.jobIds.push_back(e.text(0));
+                while (e.step())
+                    result.jobIds.push_back(e.text(0));
                 exists = !result.jobIds.empty();
                 result.sweepId = target;
             }
@@ -366,7 +381,8 @@ InsertResult Store::insertJobs(std::int64_t userId, const std::vector<NewJob>& j
         }
     }
     {
-        Statement q(db_, prepare("SELECT count(*) FROM jobs WHERE user_id = ? AND status = 'accepted'"));
+        Statement q(db_,
+                    prepare("SELECT count(*) FROM jobs WHERE user_id = ? AND status = 'accepted'"));
         q.bind(userId);
         result.queued = q.step() ? static_cast<long>(q.i64(0)) : 0;
     }
@@ -376,7 +392,8 @@ InsertResult Store::insertJobs(std::int64_t userId, const std::vector<NewJob>& j
     }
     const Micros now = nowMicros();
     if (sweep) {
-        Statement(db_, prepare("INSERT INTO sweeps(id, user_id, created, max_parallel, vary) VALUES (?, ?, ?, ?, ?)"))
+        Statement(db_, prepare("INSERT INTO sweeps(id, user_id, created, max_parallel, vary) "
+                               "VALUES (?, ?, ?, ?, ?)"))
             .bind(sweep->id)
             .bind(userId)
             .bind(now)
@@ -388,9 +405,12 @@ InsertResult Store::insertJobs(std::int64_t userId, const std::vector<NewJob>& j
     int index = 0;
     for (const auto& j : jobs) {
         const std::string id = newUuid();
-        Statement(db_, prepare("INSERT INTO jobs(id, user_id, sweep_id, sweep_index, status, message, created, "
-                               "updated, cost, case_json, sweep_values) "
-                               "VALUES (?, ?, ?, ?, 'accepted', 'queued', ?, ?, ?, ?, ?)"))
+        Statement(
+            db_,
+            prepare(
+                "INSERT INTO jobs(id, user_id, sweep_id, sweep_index, status, message, created, "
+                "updated, cost, case_json, sweep_values) "
+                "VALUES (?, ?, ?, ?, 'accepted', 'queued', ?, ?, ?, ?, ?)"))
             .bind(id)
             .bind(userId)
             .bindNullIfEmpty(sweep ? sweep->id : std::string())
@@ -405,8 +425,10 @@ InsertResult Store::insertJobs(std::int64_t userId, const std::vector<NewJob>& j
         ++index;
     }
     if (!idempotencyKey.empty()) {
-        Statement(db_, prepare("INSERT INTO idempotency(user_id, key, request_hash, kind, target, created) "
-                               "VALUES (?, ?, ?, ?, ?, ?)"))
+        Statement(
+            db_,
+            prepare("INSERT INTO idempotency(user_id, key, request_hash, kind, target, created) "
+                    "VALUES (?, ?, ?, ?, ?, ?)"))
             .bind(userId)
             .bind(idempotencyKey)
             .bind(requestHash)
@@ -436,13 +458,15 @@ long Store::queuePosition(std::int64_t seq) {
     return q.step() ? static_cast<long>(q.i64(0)) : 0;
 }
 
-std::vector<JobRow> Store::listJobs(std::int64_t userId, const std::vector<std::string>& statuses, int limit,
+std::vector<JobRow> Store::listJobs(std::int64_t userId,
+                                    const std::vector<std::string>& statuses,
+                                    int limit,
                                     std::int64_t beforeSeq) {
     // Statuses are checked against the five names by the caller; they form a small bit set here
     // so the query text stays fixed and cached.
     int mask = 0;
-    static const char* kNames[] = {status::kAccepted, status::kRunning, status::kSuccessful, status::kFailed,
-                                   status::kDismissed};
+    static const char* kNames[] = {status::kAccepted, status::kRunning, status::kSuccessful,
+                                   status::kFailed, status::kDismissed};
     for (const auto& s : statuses) {
         for (int i = 0; i < 5; ++i) {
             if (s == kNames[i]) mask |= 1 << i;
@@ -459,13 +483,15 @@ std::vector<JobRow> Store::listJobs(std::int64_t userId, const std::vector<std::
     Statement q(db_, prepare(sql.c_str()));
     q.bind(userId).bind(beforeSeq).bind(mask).bind(limit);
     std::vector<JobRow> out;
-    while (q.step()) out.push_back(readJob(q));
+    while (q.step())
+        out.push_back(readJob(q));
     return out;
 }
 
 long Store::queuedCount(std::int64_t userId) {
     std::lock_guard lock(mutex_);
-    Statement q(db_, prepare("SELECT count(*) FROM jobs WHERE user_id = ? AND status = 'accepted'"));
+    Statement q(db_,
+                prepare("SELECT count(*) FROM jobs WHERE user_id = ? AND status = 'accepted'"));
     q.bind(userId);
     return q.step() ? static_cast<long>(q.i64(0)) : 0;
 }
@@ -473,7 +499,8 @@ long Store::queuedCount(std::int64_t userId) {
 std::optional<ClaimedJob> Store::claimNext(long maxRunningPerUser) {
     static const std::string sql =
         "SELECT j.seq FROM jobs j WHERE j.status = 'accepted' "
-        "AND (SELECT count(*) FROM jobs r WHERE r.user_id = j.user_id AND r.status = 'running') < ?1 "
+        "AND (SELECT count(*) FROM jobs r WHERE r.user_id = j.user_id AND r.status = 'running') < "
+        "?1 "
         "AND (j.sweep_id IS NULL OR (SELECT count(*) FROM jobs r WHERE r.sweep_id = j.sweep_id "
         "AND r.status = 'running') < (SELECT max_parallel FROM sweeps s WHERE s.id = j.sweep_id)) "
         "ORDER BY j.seq LIMIT 1";
@@ -490,8 +517,11 @@ std::optional<ClaimedJob> Store::claimNext(long maxRunningPerUser) {
         seq = q.i64(0);
     }
     const Micros now = nowMicros();
-    Statement(db_, prepare("UPDATE jobs SET status = 'running', attempt = attempt + 1, started = ?, updated = ?, "
-                           "progress = 0, message = 'starting' WHERE seq = ?"))
+    Statement(
+        db_,
+        prepare(
+            "UPDATE jobs SET status = 'running', attempt = attempt + 1, started = ?, updated = ?, "
+            "progress = 0, message = 'starting' WHERE seq = ?"))
         .bind(now)
         .bind(now)
         .bind(seq)
@@ -511,8 +541,10 @@ std::optional<ClaimedJob> Store::claimNext(long maxRunningPerUser) {
 void Store::saveProgress(const std::string& id, double progress, const std::string& message) {
     std::lock_guard lock(mutex_);
     setDurable(false);
-    Statement(db_, prepare("UPDATE jobs SET progress = ?, message = ?, updated = ? WHERE id = ? AND status = "
-                           "'running'"))
+    Statement(
+        db_,
+        prepare("UPDATE jobs SET progress = ?, message = ?, updated = ? WHERE id = ? AND status = "
+                "'running'"))
         .bind(progress)
         .bind(message)
         .bind(nowMicros())
@@ -520,19 +552,28 @@ void Store::saveProgress(const std::string& id, double progress, const std::stri
         .run();
 }
 
-void Store::finishJob(const std::string& id, const std::string& finalStatus, const std::string& message,
-                      const std::string& failureKind, const std::string& failureMessage, long failedStep,
-                      bool incomplete, const std::string& summaryJson, const std::vector<ArtifactRow>& artifacts) {
+void Store::finishJob(const std::string& id,
+                      const std::string& finalStatus,
+                      const std::string& message,
+                      const std::string& failureKind,
+                      const std::string& failureMessage,
+                      long failedStep,
+                      bool incomplete,
+                      const std::string& summaryJson,
+                      const std::vector<ArtifactRow>& artifacts) {
     std::lock_guard lock(mutex_);
     setDurable(true);
     Txn txn(*this);
     const Micros now = nowMicros();
-    Statement(db_, prepare("UPDATE jobs SET status = CASE WHEN status = 'dismissed' THEN status ELSE ? END, "
-                           "message = CASE WHEN status = 'dismissed' THEN 'dismissed; partial results kept' "
-                           "ELSE ? END, failure_kind = ?, failure_message = ?, failed_step = ?, incomplete = ?, "
-                           "summary = ?, finished = ?, updated = ?, "
-                           "progress = CASE WHEN ? = 'successful' THEN 100 ELSE progress END "
-                           "WHERE id = ? AND status IN ('running', 'dismissed')"))
+    Statement(
+        db_,
+        prepare(
+            "UPDATE jobs SET status = CASE WHEN status = 'dismissed' THEN status ELSE ? END, "
+            "message = CASE WHEN status = 'dismissed' THEN 'dismissed; partial results kept' "
+            "ELSE ? END, failure_kind = ?, failure_message = ?, failed_step = ?, incomplete = ?, "
+            "summary = ?, finished = ?, updated = ?, "
+            "progress = CASE WHEN ? = 'successful' THEN 100 ELSE progress END "
+            "WHERE id = ? AND status IN ('running', 'dismissed')"))
         .bind(finalStatus)
         .bind(message)
         .bind(failureKind)
@@ -547,8 +588,10 @@ void Store::finishJob(const std::string& id, const std::string& finalStatus, con
         .run();
     Statement(db_, prepare("DELETE FROM artifacts WHERE job_id = ?")).bind(id).run();
     for (const auto& a : artifacts) {
-        Statement(db_, prepare("INSERT INTO artifacts(job_id, name, media_type, role, size, sha256, rel_path) "
-                               "VALUES (?, ?, ?, ?, ?, ?, ?)"))
+        Statement(
+            db_,
+            prepare("INSERT INTO artifacts(job_id, name, media_type, role, size, sha256, rel_path) "
+                    "VALUES (?, ?, ?, ?, ?, ?, ?)"))
             .bind(id)
             .bind(a.name)
             .bind(a.mediaType)
@@ -564,8 +607,10 @@ void Store::finishJob(const std::string& id, const std::string& finalStatus, con
 void Store::requeue(const std::string& id, const std::string& message) {
     std::lock_guard lock(mutex_);
     setDurable(true);
-    Statement(db_, prepare("UPDATE jobs SET status = 'accepted', attempt = max(attempt - 1, 0), progress = 0, "
-                           "message = ?, updated = ? WHERE id = ? AND status = 'running'"))
+    Statement(
+        db_,
+        prepare("UPDATE jobs SET status = 'accepted', attempt = max(attempt - 1, 0), progress = 0, "
+                "message = ?, updated = ? WHERE id = ? AND status = 'running'"))
         .bind(message)
         .bind(nowMicros())
         .bind(id)
@@ -585,15 +630,21 @@ std::optional<std::string> Store::dismiss(const std::string& id) {
     }
     const Micros now = nowMicros();
     if (before == status::kAccepted) {
-        Statement(db_, prepare("UPDATE jobs SET status = 'dismissed', message = 'dismissed before it started', "
-                               "finished = ?, updated = ? WHERE id = ?"))
+        Statement(
+            db_,
+            prepare(
+                "UPDATE jobs SET status = 'dismissed', message = 'dismissed before it started', "
+                "finished = ?, updated = ? WHERE id = ?"))
             .bind(now)
             .bind(now)
             .bind(id)
             .run();
     } else if (before == status::kRunning) {
-        Statement(db_, prepare("UPDATE jobs SET status = 'dismissed', cancel_requested = 1, incomplete = 1, "
-                               "message = 'dismissed; stopping at the next time step', updated = ? WHERE id = ?"))
+        Statement(
+            db_,
+            prepare(
+                "UPDATE jobs SET status = 'dismissed', cancel_requested = 1, incomplete = 1, "
+                "message = 'dismissed; stopping at the next time step', updated = ? WHERE id = ?"))
             .bind(now)
             .bind(id)
             .run();
@@ -602,14 +653,16 @@ std::optional<std::string> Store::dismiss(const std::string& id) {
     return before;
 }
 
-std::pair<std::vector<std::string>, std::vector<std::string>> Store::recoverInterrupted(int maxAttempts) {
+std::pair<std::vector<std::string>, std::vector<std::string>> Store::recoverInterrupted(
+    int maxAttempts) {
     std::pair<std::vector<std::string>, std::vector<std::string>> out;
     std::lock_guard lock(mutex_);
     setDurable(true);
     Txn txn(*this);
     {
-        Statement q(db_, prepare("SELECT id, attempt FROM jobs WHERE status = 'running' OR "
-                                 "(status = 'dismissed' AND cancel_requested = 1 AND finished = 0)"));
+        Statement q(db_,
+                    prepare("SELECT id, attempt FROM jobs WHERE status = 'running' OR "
+                            "(status = 'dismissed' AND cancel_requested = 1 AND finished = 0)"));
         while (q.step()) {
             (q.i64(1) >= maxAttempts ? out.second : out.first).push_back(q.text(0));
         }
@@ -651,7 +704,8 @@ std::vector<ArtifactRow> Store::artifacts(const std::string& jobId) {
     q.bind(jobId);
     std::vector<ArtifactRow> out;
     while (q.step()) {
-        out.push_back({q.text(0), q.text(1), q.text(2), static_cast<std::uint64_t>(q.i64(3)), q.text(4), q.text(5)});
+        out.push_back({q.text(0), q.text(1), q.text(2), static_cast<std::uint64_t>(q.i64(3)),
+                       q.text(4), q.text(5)});
     }
     return out;
 }
@@ -662,7 +716,8 @@ std::optional<ArtifactRow> Store::artifact(const std::string& jobId, const std::
                              "WHERE job_id = ? AND name = ?"));
     q.bind(jobId).bind(name);
     if (!q.step()) return std::nullopt;
-    return ArtifactRow{q.text(0), q.text(1), q.text(2), static_cast<std::uint64_t>(q.i64(3)), q.text(4), q.text(5)};
+    return ArtifactRow{q.text(0), q.text(1), q.text(2), static_cast<std::uint64_t>(q.i64(3)),
+                       q.text(4), q.text(5)};
 }
 
 StatusCounts Store::statusCounts() {
@@ -673,28 +728,35 @@ StatusCounts Store::statusCounts() {
                           status::kDismissed}) {
         out[s] = 0;
     }
-    while (q.step()) out[q.text(0)] = static_cast<long>(q.i64(1));
+    while (q.step())
+        out[q.text(0)] = static_cast<long>(q.i64(1));
     return out;
 }
 
 std::vector<std::string> Store::expiredJobs(Micros before, int limit) {
     std::lock_guard lock(mutex_);
-    Statement q(db_, prepare("SELECT id FROM jobs WHERE sweep_id IS NULL AND status IN "
-                             "('successful', 'failed', 'dismissed') AND finished > 0 AND finished < ? LIMIT ?"));
+    Statement q(
+        db_,
+        prepare("SELECT id FROM jobs WHERE sweep_id IS NULL AND status IN "
+                "('successful', 'failed', 'dismissed') AND finished > 0 AND finished < ? LIMIT ?"));
     q.bind(before).bind(limit);
     std::vector<std::string> out;
-    while (q.step()) out.push_back(q.text(0));
+    while (q.step())
+        out.push_back(q.text(0));
     return out;
 }
 
 std::vector<std::string> Store::expiredSweeps(Micros before, int limit) {
     std::lock_guard lock(mutex_);
-    Statement q(db_, prepare("SELECT s.id FROM sweeps s WHERE NOT EXISTS (SELECT 1 FROM jobs j WHERE "
-                             "j.sweep_id = s.id AND (j.status IN ('accepted', 'running') OR j.finished = 0 OR "
-                             "j.finished >= ?)) LIMIT ?"));
+    Statement q(
+        db_,
+        prepare("SELECT s.id FROM sweeps s WHERE NOT EXISTS (SELECT 1 FROM jobs j WHERE "
+                "j.sweep_id = s.id AND (j.status IN ('accepted', 'running') OR j.finished = 0 OR "
+                "j.finished >= ?)) LIMIT ?"));
     q.bind(before).bind(limit);
     std::vector<std::string> out;
-    while (q.step()) out.push_back(q.text(0));
+    while (q.step())
+        out.push_back(q.text(0));
     return out;
 }
 
@@ -712,7 +774,8 @@ std::vector<std::string> Store::deleteSweep(const std::string& id) {
     {
         Statement q(db_, prepare("SELECT id FROM jobs WHERE sweep_id = ?"));
         q.bind(id);
-        while (q.step()) children.push_back(q.text(0));
+        while (q.step())
+            children.push_back(q.text(0));
     }
     Statement(db_, prepare("DELETE FROM sweeps WHERE id = ?")).bind(id).run();
     txn.commit();
@@ -721,7 +784,8 @@ std::vector<std::string> Store::deleteSweep(const std::string& id) {
 
 std::optional<SweepRow> Store::sweep(const std::string& id) {
     std::lock_guard lock(mutex_);
-    Statement q(db_, prepare("SELECT id, user_id, created, max_parallel, vary FROM sweeps WHERE id = ?"));
+    Statement q(
+        db_, prepare("SELECT id, user_id, created, max_parallel, vary FROM sweeps WHERE id = ?"));
     q.bind(id);
     if (!q.step()) return std::nullopt;
     return SweepRow{q.text(0), q.i64(1), q.i64(2), static_cast<int>(q.i64(3)), q.text(4)};
@@ -734,7 +798,8 @@ std::vector<JobRow> Store::sweepJobs(const std::string& sweepId) {
     Statement q(db_, prepare(sql.c_str()));
     q.bind(sweepId);
     std::vector<JobRow> out;
-    while (q.step()) out.push_back(readJob(q));
+    while (q.step())
+        out.push_back(readJob(q));
     return out;
 }
 
@@ -746,18 +811,22 @@ std::vector<std::string> Store::dismissSweep(const std::string& sweepId) {
     {
         Statement q(db_, prepare("SELECT id FROM jobs WHERE sweep_id = ? AND status = 'running'"));
         q.bind(sweepId);
-        while (q.step()) running.push_back(q.text(0));
+        while (q.step())
+            running.push_back(q.text(0));
     }
     const Micros now = nowMicros();
-    Statement(db_, prepare("UPDATE jobs SET status = 'dismissed', message = 'dismissed before it started', "
-                           "finished = ?, updated = ? WHERE sweep_id = ? AND status = 'accepted'"))
+    Statement(
+        db_,
+        prepare("UPDATE jobs SET status = 'dismissed', message = 'dismissed before it started', "
+                "finished = ?, updated = ? WHERE sweep_id = ? AND status = 'accepted'"))
         .bind(now)
         .bind(now)
         .bind(sweepId)
         .run();
-    Statement(db_, prepare("UPDATE jobs SET status = 'dismissed', cancel_requested = 1, incomplete = 1, "
-                           "message = 'dismissed; stopping at the next time step', updated = ? "
-                           "WHERE sweep_id = ? AND status = 'running'"))
+    Statement(db_,
+              prepare("UPDATE jobs SET status = 'dismissed', cancel_requested = 1, incomplete = 1, "
+                      "message = 'dismissed; stopping at the next time step', updated = ? "
+                      "WHERE sweep_id = ? AND status = 'running'"))
         .bind(now)
         .bind(sweepId)
         .run();

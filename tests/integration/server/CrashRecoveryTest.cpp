@@ -2,12 +2,11 @@
 // directory every job reaches a final state exactly once, successful jobs have every artifact
 // with its recorded digest, and the database passes PRAGMA integrity_check.
 
+#include <gtest/gtest.h>
 #include <sqlite3.h>
 
 #include <set>
 #include <thread>
-
-#include <gtest/gtest.h>
 
 #include "TestKit.hpp"
 #include "mantafsi/store/Crypto.hpp"
@@ -24,7 +23,9 @@ std::string integrityCheck(const std::filesystem::path& db) {
     sqlite3_open(db.c_str(), &h);
     sqlite3_stmt* s = nullptr;
     sqlite3_prepare_v2(h, "PRAGMA integrity_check", -1, &s, nullptr);
-    std::string out = sqlite3_step(s) == SQLITE_ROW ? reinterpret_cast<const char*>(sqlite3_column_text(s, 0)) : "";
+    std::string out = sqlite3_step(s) == SQLITE_ROW
+                          ? reinterpret_cast<const char*>(sqlite3_column_text(s, 0))
+                          : "";
     sqlite3_finalize(s);
     sqlite3_close(h);
     return out;
@@ -35,7 +36,8 @@ std::string integrityCheck(const std::filesystem::path& db) {
 TEST(CrashRecovery, KillNineWhileJobsRunLosesNothingAndDuplicatesNothing) {
     TempDir dir;
     const auto data = dir.path() / "data";
-    const std::vector<std::pair<std::string, std::string>> env = {{"MANTAFSI_TEST_STEP_SECONDS", "0.03"}};
+    const std::vector<std::pair<std::string, std::string>> env = {
+        {"MANTAFSI_TEST_STEP_SECONDS", "0.03"}};
     const std::vector<std::string> args = {"--workers", "2", "--max-attempts", "10"};
     std::vector<std::string> ids;
     std::string token;
@@ -51,7 +53,8 @@ TEST(CrashRecovery, KillNineWhileJobsRunLosesNothingAndDuplicatesNothing) {
             ASSERT_EQ(r.status, 201);
             ids.push_back(r.json()["jobID"]);
         }
-        for (int i = 0; i < 200 && client.get("/health").json()["running"] == 0; ++i) std::this_thread::sleep_for(5ms);
+        for (int i = 0; i < 200 && client.get("/health").json()["running"] == 0; ++i)
+            std::this_thread::sleep_for(5ms);
         std::this_thread::sleep_for(150ms);
         server.kill9();
     }
@@ -66,7 +69,8 @@ TEST(CrashRecovery, KillNineWhileJobsRunLosesNothingAndDuplicatesNothing) {
     Client client(server.port(), token);
     std::set<std::string> listed;
     const auto list = client.get("/jobs?limit=100").json();
-    for (const auto& j : list["jobs"]) listed.insert(j["jobID"].get<std::string>());
+    for (const auto& j : list["jobs"])
+        listed.insert(j["jobID"].get<std::string>());
     EXPECT_EQ(listed, std::set<std::string>(ids.begin(), ids.end())) << server.output();
     for (const auto& id : ids) {
         const auto s = waitForFinal(client, id, 30s);
@@ -84,6 +88,7 @@ TEST(CrashRecovery, KillNineWhileJobsRunLosesNothingAndDuplicatesNothing) {
     // No run directory is left behind, and no result directory without a job.
     EXPECT_TRUE(std::filesystem::is_empty(data / "work"));
     std::size_t resultDirs = 0;
-    for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(data / "results")) ++resultDirs;
+    for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(data / "results"))
+        ++resultDirs;
     EXPECT_EQ(resultDirs, ids.size());
 }

@@ -38,8 +38,8 @@ TEST(Range, StartPastTheEndIsUnsatisfiable) {
 }
 
 TEST(Range, MalformedOrMultipleRangesAreIgnored) {
-    for (const char* h : {"bytes=5-1", "items=0-1", "bytes=a-b", "bytes=0-1,5-6", "bytes=", "bytes=--1",
-                          "bytes=99999999999999999999-"}) {
+    for (const char* h : {"bytes=5-1", "items=0-1", "bytes=a-b", "bytes=0-1,5-6",
+                          "bytes=", "bytes=--1", "bytes=99999999999999999999-"}) {
         EXPECT_EQ(http::decideRange(h, 1000).kind, Kind::Full) << h;
     }
 }
@@ -54,7 +54,8 @@ TEST(ETag, WeakComparisonListsAndStar) {
 }
 
 TEST(ServerSentEvents, EveryDataLineIsPrefixedAndTheEventEndsWithABlankLine) {
-    EXPECT_EQ(http::sseEvent("7", "status", "{\"a\":1}"), "id: 7\nevent: status\ndata: {\"a\":1}\n\n");
+    EXPECT_EQ(http::sseEvent("7", "status", "{\"a\":1}"),
+              "id: 7\nevent: status\ndata: {\"a\":1}\n\n");
     EXPECT_EQ(http::sseEvent("", "", "a\nb\r\nc"), "data: a\ndata: b\ndata: c\n\n");
     EXPECT_EQ(http::sseHeartbeat().front(), ':');
 }
@@ -87,13 +88,15 @@ TEST(Rfc3339, FormatsUtcWithMilliseconds) {
 
 TEST(SafeNames, RejectTraversalAbsoluteAndControlCharacters) {
     EXPECT_TRUE(store::isSafeRelativeName("images/wake-iso.png"));
-    for (const char* n : {"", "/etc/passwd", "../x", "a/../b", "a//b", "a/./b", "a\\b", "a/", "."}) {
+    for (const char* n :
+         {"", "/etc/passwd", "../x", "a/../b", "a//b", "a/./b", "a\\b", "a/", "."}) {
         EXPECT_FALSE(store::isSafeRelativeName(n)) << n;
     }
 }
 
 TEST(Crypto, Sha256OfKnownVectorAndUniqueTokens) {
-    EXPECT_EQ(store::sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+    EXPECT_EQ(store::sha256Hex("abc"),
+              "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
     EXPECT_NE(store::newToken(), store::newToken());
     const std::string u = store::newUuid();
     EXPECT_EQ(u.size(), 36u);

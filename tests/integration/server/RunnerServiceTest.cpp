@@ -1,10 +1,10 @@
 // The service as shipped: `mantafsi serve` with the real solver (runner::runCase). These tests
 // run the bundled smoke case end to end (seconds per run).
 
+#include <gtest/gtest.h>
+
 #include <set>
 #include <thread>
-
-#include <gtest/gtest.h>
 
 #include "TestKit.hpp"
 
@@ -15,10 +15,11 @@ using namespace std::chrono_literals;
 namespace {
 
 class RealSolver : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
-        server_ = std::make_unique<ServerProcess>(MANTAFSI_BINARY, dir_.path() / "data",
-                                                  std::vector<std::string>{"--workers", "2", "--solver-threads", "1"});
+        server_ = std::make_unique<ServerProcess>(
+            MANTAFSI_BINARY, dir_.path() / "data",
+            std::vector<std::string>{"--workers", "2", "--solver-threads", "1"});
         client_ = std::make_unique<Client>(server_->port(), server_->adminToken());
         smoke_ = presetText(*client_, "smoke");
     }
@@ -35,12 +36,13 @@ TEST_F(RealSolver, SmokeCaseRunsToSuccessfulWithEveryArtifactDownloadable) {
     ASSERT_EQ(r.status, 201) << r.body;
     const std::string id = r.json()["jobID"];
     std::string last;
-    readEvents(server_->port(), "/jobs/" + id + "/events", server_->adminToken(), "",
-               [&](const SseEvent& e) {
-                   last = json::parse(e.data)["status"];
-                   return true;
-               },
-               120s);
+    readEvents(
+        server_->port(), "/jobs/" + id + "/events", server_->adminToken(), "",
+        [&](const SseEvent& e) {
+            last = json::parse(e.data)["status"];
+            return true;
+        },
+        120s);
     EXPECT_EQ(last, "successful");
     const auto s = waitForFinal(*client_, id, 120s);
     ASSERT_EQ(s["status"], "successful") << s.dump();
@@ -65,9 +67,11 @@ TEST_F(RealSolver, SmokeCaseRunsToSuccessfulWithEveryArtifactDownloadable) {
 }
 
 TEST_F(RealSolver, SweepOfSixSmokeCasesWithMaxParallelTwo) {
-    json sweep = {{"base", json::parse(smoke_)},
-                  {"vary", {{"/motion/frequency", {0.3, 0.4, 0.5}}, {"/structure/bodyFreedom", {"fixed", "free-z"}}}},
-                  {"maxParallel", 2}};
+    json sweep = {
+        {"base", json::parse(smoke_)},
+        {"vary",
+         {{"/motion/frequency", {0.3, 0.4, 0.5}}, {"/structure/bodyFreedom", {"fixed", "free-z"}}}},
+        {"maxParallel", 2}};
     const auto r = client_->postJson("/sweeps", sweep.dump());
     ASSERT_EQ(r.status, 201) << r.body;
     const std::string id = r.json()["sweepID"];
@@ -90,9 +94,11 @@ TEST_F(RealSolver, CancellingARunningJobStopsItAndKeepsPartialResults) {
     c["numerics"]["endTime"] = 60.0;
     c["outputs"]["snapshotTimes"] = json::array({60.0});
     const std::string id = client_->postJson("/jobs", c.dump()).json()["jobID"];
-    for (int i = 0; i < 600 && client_->get("/jobs/" + id).json()["progress"] == 0; ++i) std::this_thread::sleep_for(50ms);
+    for (int i = 0; i < 600 && client_->get("/jobs/" + id).json()["progress"] == 0; ++i)
+        std::this_thread::sleep_for(50ms);
     EXPECT_EQ(client_->request("DELETE", "/jobs/" + id).json()["status"], "dismissed");
-    for (int i = 0; i < 600 && client_->get("/health").json()["running"] != 0; ++i) std::this_thread::sleep_for(50ms);
+    for (int i = 0; i < 600 && client_->get("/health").json()["running"] != 0; ++i)
+        std::this_thread::sleep_for(50ms);
     EXPECT_EQ(client_->get("/health").json()["running"], 0);
     const auto res = client_->get("/jobs/" + id + "/results").json();
     EXPECT_EQ(res["status"], "dismissed");

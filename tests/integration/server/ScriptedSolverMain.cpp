@@ -6,14 +6,13 @@
 // writes (summary.json, timeseries.csv, an image, a VTK file). A case named "fail-…" fails
 // numerically at its second step.
 
+#include <CLI/CLI.hpp>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
-#include <thread>
-
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "mantafsi/service/ServiceCli.hpp"
 
@@ -27,8 +26,11 @@ double stepSeconds() {
     return s ? std::atof(s) : 0.02;
 }
 
-Outcome scriptedRun(const nlohmann::json& c, const std::filesystem::path& out, const mantafsi::runner::Options&,
-                    const mantafsi::runner::ProgressCallback& progress, const std::atomic<bool>& cancel) {
+Outcome scriptedRun(const nlohmann::json& c,
+                    const std::filesystem::path& out,
+                    const mantafsi::runner::Options&,
+                    const mantafsi::runner::ProgressCallback& progress,
+                    const std::atomic<bool>& cancel) {
     const double dt = c["numerics"]["timeStep"].get<double>();
     const long steps = std::lround(c["numerics"]["endTime"].get<double>() / dt);
     const std::string name = c.value("name", "");
@@ -60,16 +62,21 @@ Outcome scriptedRun(const nlohmann::json& c, const std::filesystem::path& out, c
     }
     csv.close();
     if (o.status != Outcome::Status::Failed && step < steps) o.status = Outcome::Status::Cancelled;
-    o.summary = {{"CT", 0.05 * frequency}, {"eta", 0.2 + 0.1 * frequency}, {"steps", step}, {"complete", step == steps}};
+    o.summary = {{"CT", 0.05 * frequency},
+                 {"eta", 0.2 + 0.1 * frequency},
+                 {"steps", step},
+                 {"complete", step == steps}};
     std::ofstream(out / "summary.json") << o.summary.dump(2);
     o.artifacts.push_back({"summary.json", "application/json", "summary"});
     o.artifacts.push_back({"timeseries.csv", "text/csv", "timeseries"});
     if (o.status == Outcome::Status::Completed) {
         std::string png = "\x89PNG\r\n\x1a\n";
-        for (int i = 0; i < 5000; ++i) png.push_back(static_cast<char>((i * 31 + static_cast<int>(steps)) & 0xFF));
+        for (int i = 0; i < 5000; ++i)
+            png.push_back(static_cast<char>((i * 31 + static_cast<int>(steps)) & 0xFF));
         std::ofstream(out / "images" / "wake-iso.png", std::ios::binary) << png;
         o.artifacts.push_back({"images/wake-iso.png", "image/png", "image"});
-        std::ofstream(out / "surface.vtu") << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\"/>\n";
+        std::ofstream(out / "surface.vtu")
+            << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\"/>\n";
         o.artifacts.push_back({"surface.vtu", "application/xml", "vtk"});
     }
     return o;

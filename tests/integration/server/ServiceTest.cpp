@@ -2,14 +2,13 @@
 // the scripted solver of ScriptedSolverMain.cpp: routing, auth, limits, job life cycle, event
 // streams, downloads, sweeps, idempotency, concurrency, drain.
 
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 
 #include <atomic>
 #include <fstream>
 #include <set>
 #include <thread>
-
-#include <gtest/gtest.h>
 
 #include "TestKit.hpp"
 
@@ -29,11 +28,12 @@ std::string caseWith(const std::string& smoke, double endTime, const std::string
 }
 
 class Service : public ::testing::Test {
-protected:
+  protected:
     void start(std::vector<std::string> args = {}, double stepSeconds = 0.02) {
-        server_ = std::make_unique<ServerProcess>(MANTAFSI_TEST_SERVER, dir_.path() / "data", args,
-                                                  std::vector<std::pair<std::string, std::string>>{
-                                                      {"MANTAFSI_TEST_STEP_SECONDS", std::to_string(stepSeconds)}});
+        server_ = std::make_unique<ServerProcess>(
+            MANTAFSI_TEST_SERVER, dir_.path() / "data", args,
+            std::vector<std::pair<std::string, std::string>>{
+                {"MANTAFSI_TEST_STEP_SECONDS", std::to_string(stepSeconds)}});
         client_ = std::make_unique<Client>(server_->port(), server_->adminToken());
         smoke_ = presetText(*client_, "smoke");
     }
@@ -43,8 +43,9 @@ protected:
         return r.json().value("jobID", "");
     }
     std::string userToken(const std::string& name) {
-        const auto [rc, out] = runCommand(MANTAFSI_TEST_SERVER,
-                                          {"token", "create", name, "--data-dir", (dir_.path() / "data").string()});
+        const auto [rc, out] =
+            runCommand(MANTAFSI_TEST_SERVER,
+                       {"token", "create", name, "--data-dir", (dir_.path() / "data").string()});
         EXPECT_EQ(rc, 0);
         return out.substr(0, out.find('\n'));
     }
@@ -64,7 +65,8 @@ TEST_F(Service, CatalogueEndpointsArePublicAndOgcShaped) {
     EXPECT_EQ(health.json()["status"], "ok");
     EXPECT_EQ(health.header("content-security-policy"), "default-src 'self'");
     const auto conf = anon.get("/conformance").json();
-    EXPECT_NE(conf["conformsTo"].dump().find("ogcapi-processes-1/1.0/conf/core"), std::string::npos);
+    EXPECT_NE(conf["conformsTo"].dump().find("ogcapi-processes-1/1.0/conf/core"),
+              std::string::npos);
     EXPECT_EQ(anon.get("/processes").json()["processes"][0]["id"], "fsi");
     const auto fsi = anon.get("/processes/fsi").json();
     EXPECT_TRUE(fsi["inputs"].contains("geometry"));
@@ -94,16 +96,18 @@ TEST_F(Service, SubmittedJobRunsToSuccessfulByPollingAndByEvents) {
     EXPECT_TRUE(r.json().contains("estimate"));
 
     std::vector<std::string> seen;
-    const auto events = readEvents(server_->port(), "/jobs/" + id + "/events", server_->adminToken(), "",
-                                   [&](const SseEvent& e) {
-                                       seen.push_back(json::parse(e.data)["status"]);
-                                       return true;
-                                   },
-                                   20s);
+    const auto events = readEvents(
+        server_->port(), "/jobs/" + id + "/events", server_->adminToken(), "",
+        [&](const SseEvent& e) {
+            seen.push_back(json::parse(e.data)["status"]);
+            return true;
+        },
+        20s);
     ASSERT_FALSE(events.empty());
     EXPECT_EQ(seen.back(), "successful");
     EXPECT_EQ(json::parse(events.back().data)["progress"], 100);
-    for (const auto& e : events) EXPECT_EQ(e.event, "status");
+    for (const auto& e : events)
+        EXPECT_EQ(e.event, "status");
 
     const auto status = waitForFinal(*client_, id, 20s);
     EXPECT_EQ(status["status"], "successful");
@@ -142,13 +146,17 @@ TEST_F(Service, ResultsListEveryArtifactWithETagRangeAndDisposition) {
         const auto bad = client_->get(a["href"], {{"Range", "bytes=999999-"}});
         EXPECT_EQ(bad.status, 416);
         EXPECT_EQ(bad.header("content-range"), "bytes */" + std::to_string(file.body.size()));
-        const auto stale = client_->get(a["href"], {{"Range", "bytes=1-4"}, {"If-Range", "\"other\""}});
+        const auto stale =
+            client_->get(a["href"], {{"Range", "bytes=1-4"}, {"If-Range", "\"other\""}});
         EXPECT_EQ(stale.status, 200);
     }
     const auto head = client_->request("HEAD", "/jobs/" + id + "/results/images/wake-iso.png");
     EXPECT_EQ(head.status, 200);
     EXPECT_EQ(head.header("content-length"), "5008");
-    EXPECT_EQ(client_->get("/jobs/" + id + "/results/images/wake-iso.png").header("content-disposition").rfind("inline", 0), 0u);
+    EXPECT_EQ(client_->get("/jobs/" + id + "/results/images/wake-iso.png")
+                  .header("content-disposition")
+                  .rfind("inline", 0),
+              0u);
 }
 
 TEST_F(Service, StandardExecuteFormAcceptsInputsAndReportsPointersBelowInputs) {
@@ -160,7 +168,8 @@ TEST_F(Service, StandardExecuteFormAcceptsInputsAndReportsPointersBelowInputs) {
     const auto r = client_->postJson("/processes/fsi/execution", json{{"inputs", bad}}.dump());
     EXPECT_EQ(r.status, 422);
     EXPECT_EQ(r.header("content-type"), "application/problem+json");
-    EXPECT_NE(r.json()["errors"].dump().find("/inputs/numerics/timeStep"), std::string::npos) << r.body;
+    EXPECT_NE(r.json()["errors"].dump().find("/inputs/numerics/timeStep"), std::string::npos)
+        << r.body;
 }
 
 TEST_F(Service, ResultsAreNotReadyWhileTheJobRuns) {
@@ -193,7 +202,8 @@ TEST_F(Service, CancellingAQueuedJobMeansItNeverStartsAndARunningOneStopsKeeping
     const auto final = waitForFinal(*client_, running, 10s);
     EXPECT_EQ(final["status"], "dismissed");
     // The job leaves the worker within about one step (0.05 s here).
-    for (int i = 0; i < 100 && client_->get("/health").json()["running"] != 0; ++i) std::this_thread::sleep_for(10ms);
+    for (int i = 0; i < 100 && client_->get("/health").json()["running"] != 0; ++i)
+        std::this_thread::sleep_for(10ms);
     EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);
     const auto res = client_->get("/jobs/" + running + "/results").json();
     EXPECT_EQ(res["complete"], false);
@@ -233,7 +243,8 @@ TEST_F(Service, SweepOfSixCasesRunsAtMostTwoAtOnceAndTabulatesResults) {
 
 TEST_F(Service, DeletingASweepDismissesEveryChild) {
     start({"--workers", "1"}, 0.05);
-    json sweep = {{"base", json::parse(caseWith(smoke_, 50.0))}, {"vary", {{"/motion/frequency", {0.5, 1.0, 1.2}}}}};
+    json sweep = {{"base", json::parse(caseWith(smoke_, 50.0))},
+                  {"vary", {{"/motion/frequency", {0.5, 1.0, 1.2}}}}};
     const std::string id = client_->postJson("/sweeps", sweep.dump()).json()["sweepID"];
     std::this_thread::sleep_for(200ms);
     EXPECT_EQ(client_->request("DELETE", "/sweeps/" + id).status, 200);
@@ -248,21 +259,35 @@ TEST_F(Service, DeletingASweepDismissesEveryChild) {
 
 TEST_F(Service, InvalidSweepsPointAtTheOffendingMember) {
     start();
-    const auto r1 = client_->postJson("/sweeps", json{{"base", json::parse(smoke_)}, {"vary", {{"/motion/frequency", json::array()}}}}.dump());
+    const auto r1 = client_->postJson(
+        "/sweeps",
+        json{{"base", json::parse(smoke_)}, {"vary", {{"/motion/frequency", json::array()}}}}
+            .dump());
     EXPECT_EQ(r1.status, 422);
     EXPECT_EQ(r1.json()["errors"][0]["pointer"], "/vary/~1motion~1frequency");
-    const auto r2 = client_->postJson("/sweeps", json{{"base", json::parse(smoke_)}, {"vary", {{"/motion/frequency", {1.0, -5.0}}}}}.dump());
+    const auto r2 = client_->postJson(
+        "/sweeps",
+        json{{"base", json::parse(smoke_)}, {"vary", {{"/motion/frequency", {1.0, -5.0}}}}}.dump());
     EXPECT_EQ(r2.status, 422);
     EXPECT_EQ(r2.json()["errors"][0]["pointer"], "/vary/~1motion~1frequency") << r2.body;
-    const auto r4 = client_->postJson("/sweeps", json{{"base", json::parse(smoke_)}, {"vary", {{"/motion/nope", {1.0}}}}}.dump());
+    const auto r4 = client_->postJson(
+        "/sweeps", json{{"base", json::parse(smoke_)}, {"vary", {{"/motion/nope", {1.0}}}}}.dump());
     EXPECT_EQ(r4.status, 422);
     EXPECT_EQ(r4.json()["errors"][0]["pointer"], "/vary/~1motion~1nope") << r4.body;
     const auto listed = client_->postJson(
         "/sweeps", json{{"base", json::parse(smoke_)},
-                        {"cases", {{{"/motion/frequency", 0.5}, {"/motion/amplitude", 0.4}}, {{"/motion/frequency", 1.0}}}}}.dump());
+                        {"cases",
+                         {{{"/motion/frequency", 0.5}, {"/motion/amplitude", 0.4}},
+                          {{"/motion/frequency", 1.0}}}}}
+                       .dump());
     EXPECT_EQ(listed.status, 201) << listed.body;
     EXPECT_EQ(listed.json()["jobs"].size(), 2u);
-    const auto r3 = client_->postJson("/sweeps", json{{"base", json::parse(smoke_)}, {"vary", {{"/numerics/timeStep", json::array({0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1})}}}}.dump());
+    const auto r3 = client_->postJson(
+        "/sweeps", json{{"base", json::parse(smoke_)},
+                        {"vary",
+                         {{"/numerics/timeStep",
+                           json::array({0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1})}}}}
+                       .dump());
     EXPECT_EQ(r3.status, 201);
 }
 
@@ -272,7 +297,8 @@ TEST_F(Service, BadInputGetsProblemDetailsWithoutInternals) {
     EXPECT_EQ(malformed.status, 400);
     EXPECT_EQ(malformed.header("content-type"), "application/problem+json");
     EXPECT_EQ(malformed.json()["status"], 400);
-    EXPECT_EQ(client_->request("POST", "/jobs", smoke_, {{"Content-Type", "text/plain"}}).status, 415);
+    EXPECT_EQ(client_->request("POST", "/jobs", smoke_, {{"Content-Type", "text/plain"}}).status,
+              415);
 
     json c = json::parse(smoke_);
     c["motion"]["frequency"] = "fast";
@@ -287,13 +313,15 @@ TEST_F(Service, BadInputGetsProblemDetailsWithoutInternals) {
     EXPECT_EQ(nested.status, 422);
 
     // 413 comes before the body is read: the body is never sent here.
-    const std::string answer = rawExchange(server_->port(),
-                                           "POST /jobs HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
-                                           "Authorization: Bearer " + server_->adminToken() +
-                                               "\r\nContent-Length: 100000000\r\n\r\n");
+    const std::string answer =
+        rawExchange(server_->port(),
+                    "POST /jobs HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                    "Authorization: Bearer " +
+                        server_->adminToken() + "\r\nContent-Length: 100000000\r\n\r\n");
     EXPECT_EQ(answer.rfind("HTTP/1.1 413", 0), 0u) << answer;
-    const std::string huge = rawExchange(server_->port(), "GET /health HTTP/1.1\r\nHost: x\r\nX-Big: " +
-                                                              std::string(20000, 'a') + "\r\n\r\n");
+    const std::string huge = rawExchange(
+        server_->port(),
+        "GET /health HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(20000, 'a') + "\r\n\r\n");
     EXPECT_EQ(huge.rfind("HTTP/1.1 431", 0), 0u) << huge.substr(0, 100);
     const std::string garbage = rawExchange(server_->port(), "BLAH\r\n\r\n");
     EXPECT_EQ(garbage.rfind("HTTP/1.1 400", 0), 0u);
@@ -315,9 +343,10 @@ TEST_F(Service, ArtifactNamesCannotTraverseOutOfTheJob) {
     start();
     const std::string id = submit(smoke_);
     ASSERT_EQ(waitForFinal(*client_, id, 20s)["status"], "successful");
-    for (const std::string name : {"../../mantafsi.db", "..%2F..%2Fmantafsi.db", "%2e%2e/%2e%2e/token", "/etc/passwd",
-                                   "images/../../../token", "images%2F..%2F..%2F..%2Ftoken", "..", "%00",
-                                   "summary.json%00.png"}) {
+    for (const std::string name :
+         {"../../mantafsi.db", "..%2F..%2Fmantafsi.db", "%2e%2e/%2e%2e/token", "/etc/passwd",
+          "images/../../../token", "images%2F..%2F..%2F..%2Ftoken", "..", "%00",
+          "summary.json%00.png"}) {
         const auto r = client_->get("/jobs/" + id + "/results/" + name);
         EXPECT_TRUE(r.status == 404 || r.status == 400) << name << " -> " << r.status;
         EXPECT_EQ(r.body.find("mfs_"), std::string::npos);
@@ -354,7 +383,8 @@ TEST_F(Service, TokensAreRequiredAndUsersSeeOnlyTheirOwnJobs) {
 TEST_F(Service, QueueFullGets429WithRetryAfter) {
     start({"--workers", "1", "--max-queued-per-user", "2"}, 0.2);
     submit(caseWith(smoke_, 100.0));
-    for (int i = 0; i < 100 && client_->get("/health").json()["running"] != 1; ++i) std::this_thread::sleep_for(20ms);
+    for (int i = 0; i < 100 && client_->get("/health").json()["running"] != 1; ++i)
+        std::this_thread::sleep_for(20ms);
     submit(smoke_);
     submit(smoke_);
     const auto r = client_->postJson("/jobs", smoke_);
@@ -367,7 +397,8 @@ TEST_F(Service, CostAboveTheLimitIs422WithTheEstimate) {
     const auto r = client_->postJson("/jobs", smoke_);
     EXPECT_EQ(r.status, 422);
     EXPECT_GT(r.json()["estimate"]["coreSeconds"].get<double>(), 0.0) << r.body;
-    EXPECT_NE(r.json()["errors"][0]["message"].get<std::string>().find("core-hours"), std::string::npos);
+    EXPECT_NE(r.json()["errors"][0]["message"].get<std::string>().find("core-hours"),
+              std::string::npos);
     const auto v = client_->postJson("/validation", smoke_).json();
     EXPECT_EQ(v["valid"], false);
 }
@@ -410,7 +441,8 @@ TEST_F(Service, TwoHundredConcurrentSubmissionsFromTwentyThreadsAreAcceptedExact
             }
         });
     }
-    for (auto& t : threads) t.join();
+    for (auto& t : threads)
+        t.join();
     EXPECT_EQ(failed, 0);
     EXPECT_EQ(created, 200);
     EXPECT_EQ(replayed, 200);
@@ -419,7 +451,8 @@ TEST_F(Service, TwoHundredConcurrentSubmissionsFromTwentyThreadsAreAcceptedExact
     std::string next = "/jobs?limit=64";
     while (!next.empty()) {
         const auto page = client_->get(next).json();
-        for (const auto& j : page["jobs"]) EXPECT_TRUE(listed.insert(j["jobID"].get<std::string>()).second);
+        for (const auto& j : page["jobs"])
+            EXPECT_TRUE(listed.insert(j["jobID"].get<std::string>()).second);
         next.clear();
         for (const auto& l : page["links"]) {
             if (l["rel"] == "next") next = l["href"];
@@ -431,7 +464,8 @@ TEST_F(Service, TwoHundredConcurrentSubmissionsFromTwentyThreadsAreAcceptedExact
 TEST_F(Service, JobListFiltersByStatusAndPagesNewestFirst) {
     start({"--workers", "1"}, 0.2);
     std::vector<std::string> ids;
-    for (int i = 0; i < 5; ++i) ids.push_back(submit(caseWith(smoke_, 100.0)));
+    for (int i = 0; i < 5; ++i)
+        ids.push_back(submit(caseWith(smoke_, 100.0)));
     client_->request("DELETE", "/jobs/" + ids[4]);
     const auto page = client_->get("/jobs?limit=2").json();
     ASSERT_EQ(page["jobs"].size(), 2u);
@@ -450,24 +484,27 @@ TEST_F(Service, EventStreamsResumeFromLastEventIdAndSendHeartbeats) {
     const std::string running = submit(caseWith(smoke_, 100.0));
     const std::string waiting = submit(smoke_);
     std::string firstId;
-    readEvents(server_->port(), "/jobs/" + running + "/events", server_->adminToken(), "",
-               [&](const SseEvent& e) {
-                   firstId = e.id;
-                   return false;
-               },
-               5s);
+    readEvents(
+        server_->port(), "/jobs/" + running + "/events", server_->adminToken(), "",
+        [&](const SseEvent& e) {
+            firstId = e.id;
+            return false;
+        },
+        5s);
     ASSERT_FALSE(firstId.empty());
-    std::vector<SseEvent> resumed = readEvents(server_->port(), "/jobs/" + running + "/events",
-                                               server_->adminToken(), firstId, [](const SseEvent&) { return false; }, 5s);
+    std::vector<SseEvent> resumed = readEvents(
+        server_->port(), "/jobs/" + running + "/events", server_->adminToken(), firstId,
+        [](const SseEvent&) { return false; }, 5s);
     ASSERT_EQ(resumed.size(), 1u);
     EXPECT_GT(std::stoull(resumed[0].id), std::stoull(firstId));
 
     // A queued job does not change: its stream sends its state once, then heartbeats.
     int heartbeats = 0;
     const auto t0 = std::chrono::steady_clock::now();
-    const auto ev = readEvents(server_->port(), "/jobs/" + waiting + "/events", server_->adminToken(), "",
-                               [&](const SseEvent&) { return std::chrono::steady_clock::now() - t0 < 600ms; }, 700ms,
-                               &heartbeats);
+    const auto ev = readEvents(
+        server_->port(), "/jobs/" + waiting + "/events", server_->adminToken(), "",
+        [&](const SseEvent&) { return std::chrono::steady_clock::now() - t0 < 600ms; }, 700ms,
+        &heartbeats);
     EXPECT_GE(ev.size(), 1u);
     EXPECT_GE(heartbeats, 2);
 }
@@ -478,8 +515,9 @@ TEST_F(Service, CorsHeadersOnlyForConfiguredOrigins) {
     EXPECT_EQ(ok.header("access-control-allow-origin"), "https://viewer.example");
     const auto other = client_->get("/health", {{"Origin", "https://evil.example"}});
     EXPECT_EQ(other.header("access-control-allow-origin"), "");
-    const auto pre = client_->request("OPTIONS", "/jobs", "",
-                                      {{"Origin", "https://viewer.example"}, {"Access-Control-Request-Method", "POST"}});
+    const auto pre = client_->request(
+        "OPTIONS", "/jobs", "",
+        {{"Origin", "https://viewer.example"}, {"Access-Control-Request-Method", "POST"}});
     EXPECT_EQ(pre.status, 204);
     EXPECT_NE(pre.header("access-control-allow-headers").find("Authorization"), std::string::npos);
 }
@@ -568,14 +606,16 @@ TEST_F(Service, RetentionDeletesFinishedJobsWithTheirFiles) {
     EXPECT_EQ(status, 404);
     // Files go right after the row (a crash in between leaves files, never a row without them).
     const auto results = dir_.path() / "data" / "results" / id;
-    for (int i = 0; i < 100 && std::filesystem::exists(results); ++i) std::this_thread::sleep_for(20ms);
+    for (int i = 0; i < 100 && std::filesystem::exists(results); ++i)
+        std::this_thread::sleep_for(20ms);
     EXPECT_FALSE(std::filesystem::exists(results));
 }
 
 TEST_F(Service, ASlowRequestIsCutOffAtTheRequestTimeout) {
     start({"--request-timeout", "0.3"});
     const auto t0 = std::chrono::steady_clock::now();
-    const std::string answer = rawExchange(server_->port(), "GET /health HTTP/1.1\r\nHost: x\r\n", 5s);
+    const std::string answer =
+        rawExchange(server_->port(), "GET /health HTTP/1.1\r\nHost: x\r\n", 5s);
     EXPECT_LT(std::chrono::steady_clock::now() - t0, 3s);
     EXPECT_EQ(answer.find("200 OK"), std::string::npos);
 }

@@ -1,13 +1,12 @@
 // The SQLite store on a real database file: schema version, WAL, claims, recovery, idempotency,
 // queue limits, artifacts in the success transaction.
 
+#include <gtest/gtest.h>
 #include <sqlite3.h>
 
 #include <atomic>
 #include <set>
 #include <thread>
-
-#include <gtest/gtest.h>
 
 #include "TestKit.hpp"
 #include "mantafsi/store/Crypto.hpp"
@@ -24,7 +23,8 @@ std::string pragma(const std::filesystem::path& db, const char* sql) {
     sqlite3_stmt* s = nullptr;
     sqlite3_prepare_v2(h, sql, -1, &s, nullptr);
     std::string out;
-    if (sqlite3_step(s) == SQLITE_ROW) out = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
+    if (sqlite3_step(s) == SQLITE_ROW)
+        out = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
     sqlite3_finalize(s);
     sqlite3_close(h);
     return out;
@@ -70,7 +70,8 @@ TEST(Store, TokensAreStoredHashedAndMapToTheirUser) {
     EXPECT_EQ(u->name, "alice");
     EXPECT_FALSE(u->admin);
     EXPECT_FALSE(s.userForTokenHash(token));  // the plain token is not a key
-    EXPECT_EQ(pragma(dir.path() / "m.db", "SELECT count(*) FROM tokens WHERE hash LIKE 'mfs_%'"), "0");
+    EXPECT_EQ(pragma(dir.path() / "m.db", "SELECT count(*) FROM tokens WHERE hash LIKE 'mfs_%'"),
+              "0");
 }
 
 TEST(Store, ConcurrentClaimsStartEveryJobExactlyOnce) {
@@ -78,7 +79,8 @@ TEST(Store, ConcurrentClaimsStartEveryJobExactlyOnce) {
     store::Store s(dir.path() / "m.db");
     s.createToken("u", false);
     const auto user = s.userForTokenHash(store::sha256Hex(s.createToken("u", false)))->id;
-    for (int i = 0; i < 50; ++i) s.insertJobs(user, oneJob(), nullptr, "", "", 1000);
+    for (int i = 0; i < 50; ++i)
+        s.insertJobs(user, oneJob(), nullptr, "", "", 1000);
     std::mutex m;
     std::multiset<std::string> claimed;
     std::vector<std::thread> threads;
@@ -90,7 +92,8 @@ TEST(Store, ConcurrentClaimsStartEveryJobExactlyOnce) {
             }
         });
     }
-    for (auto& t : threads) t.join();
+    for (auto& t : threads)
+        t.join();
     EXPECT_EQ(claimed.size(), 50u);
     EXPECT_EQ(std::set<std::string>(claimed.begin(), claimed.end()).size(), 50u);
 }
@@ -129,13 +132,16 @@ TEST(Store, QueueLimitCountsOnlyWaitingJobsOfThatUser) {
     testkit::TempDir dir;
     store::Store s(dir.path() / "m.db");
     const auto user = s.userForTokenHash(store::sha256Hex(s.createToken("u", false)))->id;
-    EXPECT_EQ(s.insertJobs(user, oneJob(), nullptr, "", "", 2).kind, store::InsertResult::Kind::Created);
-    EXPECT_EQ(s.insertJobs(user, oneJob(), nullptr, "", "", 2).kind, store::InsertResult::Kind::Created);
+    EXPECT_EQ(s.insertJobs(user, oneJob(), nullptr, "", "", 2).kind,
+              store::InsertResult::Kind::Created);
+    EXPECT_EQ(s.insertJobs(user, oneJob(), nullptr, "", "", 2).kind,
+              store::InsertResult::Kind::Created);
     const auto full = s.insertJobs(user, oneJob(), nullptr, "", "", 2);
     EXPECT_EQ(full.kind, store::InsertResult::Kind::QueueFull);
     EXPECT_EQ(full.queued, 2);
     ASSERT_TRUE(s.claimNext(10));
-    EXPECT_EQ(s.insertJobs(user, oneJob(), nullptr, "", "", 2).kind, store::InsertResult::Kind::Created);
+    EXPECT_EQ(s.insertJobs(user, oneJob(), nullptr, "", "", 2).kind,
+              store::InsertResult::Kind::Created);
 }
 
 TEST(Store, RecoveryRequeuesRunningJobsUntilTheAttemptsAreUsedUp) {
@@ -163,7 +169,8 @@ TEST(Store, SuccessRecordsTheArtifactsInTheSameTransaction) {
     ASSERT_TRUE(s.claimNext(10));
     const std::string sha(64, 'a');
     s.finishJob(id, "successful", "finished", "", "", -1, false, "{\"CT\":0.1}",
-                {{"summary.json", "application/json", "summary", 10, sha, "results/" + id + "/summary.json"}});
+                {{"summary.json", "application/json", "summary", 10, sha,
+                  "results/" + id + "/summary.json"}});
     EXPECT_EQ(s.job(id)->status, "successful");
     EXPECT_EQ(s.job(id)->progress, 100.0);
     ASSERT_TRUE(s.artifact(id, "summary.json"));
@@ -171,7 +178,8 @@ TEST(Store, SuccessRecordsTheArtifactsInTheSameTransaction) {
     // A bad row (digest of the wrong length) rolls back the whole outcome, status included.
     const auto id2 = s.insertJobs(user, oneJob(), nullptr, "", "", 10).jobIds.front();
     ASSERT_TRUE(s.claimNext(10));
-    EXPECT_THROW(s.finishJob(id2, "successful", "", "", "", -1, false, "", {{"a", "t", "r", 1, "short", "p"}}),
+    EXPECT_THROW(s.finishJob(id2, "successful", "", "", "", -1, false, "",
+                             {{"a", "t", "r", 1, "short", "p"}}),
                  std::runtime_error);
     EXPECT_EQ(s.job(id2)->status, "running");
     EXPECT_TRUE(s.artifacts(id2).empty());

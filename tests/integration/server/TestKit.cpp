@@ -4,21 +4,20 @@
 #include <fcntl.h>
 #include <netinet/in.h>
 #include <poll.h>
-#include <sys/socket.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <fstream>
-#include <random>
-#include <sstream>
-#include <stdexcept>
-#include <thread>
 
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
 
 namespace mantafsi::testkit {
 
@@ -30,7 +29,8 @@ using tcp = net::ip::tcp;
 
 TempDir::TempDir() {
     std::random_device rd;
-    path_ = fs::temp_directory_path() / ("mantafsi-test-" + std::to_string(::getpid()) + "-" + std::to_string(rd()));
+    path_ = fs::temp_directory_path() /
+            ("mantafsi-test-" + std::to_string(::getpid()) + "-" + std::to_string(rd()));
     fs::create_directories(path_);
 }
 
@@ -61,13 +61,16 @@ struct Client::Impl {
     }
 };
 
-Client::Client(unsigned short port, std::string token) : impl_(std::make_unique<Impl>()), token_(std::move(token)) {
+Client::Client(unsigned short port, std::string token)
+    : impl_(std::make_unique<Impl>()), token_(std::move(token)) {
     impl_->port = port;
 }
 
 Client::~Client() = default;
 
-HttpResult Client::request(const std::string& method, const std::string& target, const std::string& body,
+HttpResult Client::request(const std::string& method,
+                           const std::string& target,
+                           const std::string& body,
                            const std::vector<std::pair<std::string, std::string>>& headers) {
     for (int attempt = 0; attempt < 2; ++attempt) {
         try {
@@ -75,7 +78,8 @@ HttpResult Client::request(const std::string& method, const std::string& target,
             bhttp::request<bhttp::string_body> req{bhttp::string_to_verb(method), target, 11};
             req.set(bhttp::field::host, "127.0.0.1");
             if (!token_.empty()) req.set(bhttp::field::authorization, "Bearer " + token_);
-            for (const auto& [k, v] : headers) req.set(k, v);
+            for (const auto& [k, v] : headers)
+                req.set(k, v);
             req.body() = body;
             if (!body.empty() || method == "POST") req.prepare_payload();
             impl_->stream->expires_after(std::chrono::seconds(30));
@@ -89,7 +93,8 @@ HttpResult Client::request(const std::string& method, const std::string& target,
             out.status = static_cast<int>(res.result_int());
             for (const auto& f : res) {
                 std::string name(f.name_string());
-                for (auto& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+                for (auto& c : name)
+                    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
                 out.headers[name] = std::string(f.value());
             }
             out.body = std::move(res.body());
@@ -103,7 +108,8 @@ HttpResult Client::request(const std::string& method, const std::string& target,
     return {};
 }
 
-HttpResult Client::postJson(const std::string& target, const std::string& body,
+HttpResult Client::postJson(const std::string& target,
+                            const std::string& body,
                             const std::vector<std::pair<std::string, std::string>>& headers) {
     auto h = headers;
     h.insert(h.begin(), {"Content-Type", "application/json"});
@@ -115,7 +121,7 @@ namespace {
 /// A blocking POSIX connection with a deadline on every read (Beast's synchronous calls ignore
 /// timeouts, and the tests need them).
 class RawConnection {
-public:
+  public:
     RawConnection(unsigned short port, std::chrono::milliseconds timeout)
         : deadline_(std::chrono::steady_clock::now() + timeout) {
         fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
@@ -141,7 +147,8 @@ public:
     }
     /// Appends what arrives to `out`; false on close, error or deadline.
     bool receive(std::string& out) {
-        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline_ - std::chrono::steady_clock::now());
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+            deadline_ - std::chrono::steady_clock::now());
         if (left.count() <= 0) return false;
         pollfd p{fd_, POLLIN, 0};
         if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) return false;
@@ -152,14 +159,16 @@ public:
         return true;
     }
 
-private:
+  private:
     int fd_ = -1;
     std::chrono::steady_clock::time_point deadline_;
 };
 
 }  // namespace
 
-std::string rawExchange(unsigned short port, const std::string& bytes, std::chrono::milliseconds timeout) {
+std::string rawExchange(unsigned short port,
+                        const std::string& bytes,
+                        std::chrono::milliseconds timeout) {
     RawConnection c(port, timeout);
     c.send(bytes);
     std::string out;
@@ -168,11 +177,16 @@ std::string rawExchange(unsigned short port, const std::string& bytes, std::chro
     return out;
 }
 
-std::vector<SseEvent> readEvents(unsigned short port, const std::string& target, const std::string& token,
-                                 const std::string& lastEventId, const std::function<bool(const SseEvent&)>& onEvent,
-                                 std::chrono::milliseconds timeout, int* heartbeats) {
+std::vector<SseEvent> readEvents(unsigned short port,
+                                 const std::string& target,
+                                 const std::string& token,
+                                 const std::string& lastEventId,
+                                 const std::function<bool(const SseEvent&)>& onEvent,
+                                 std::chrono::milliseconds timeout,
+                                 int* heartbeats) {
     RawConnection c(port, timeout);
-    std::string req = "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nAccept: text/event-stream\r\n";
+    std::string req =
+        "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nAccept: text/event-stream\r\n";
     if (!token.empty()) req += "Authorization: Bearer " + token + "\r\n";
     if (!lastEventId.empty()) req += "Last-Event-ID: " + lastEventId + "\r\n";
     req += "\r\n";
@@ -188,7 +202,8 @@ std::vector<SseEvent> readEvents(unsigned short port, const std::string& target,
                 if (!more) break;
                 continue;
             }
-            if (data.compare(0, 12, "HTTP/1.1 200") != 0) throw std::runtime_error("event stream refused: " + data);
+            if (data.compare(0, 12, "HTTP/1.1 200") != 0)
+                throw std::runtime_error("event stream refused: " + data);
             data.erase(0, end + 4);
             headerDone = true;
         }
@@ -206,11 +221,15 @@ std::vector<SseEvent> readEvents(unsigned short port, const std::string& target,
                 }
                 const auto colon = line.find(':');
                 const std::string field = line.substr(0, colon);
-                std::string value = colon == std::string::npos ? std::string() : line.substr(colon + 1);
+                std::string value =
+                    colon == std::string::npos ? std::string() : line.substr(colon + 1);
                 if (!value.empty() && value.front() == ' ') value.erase(0, 1);
-                if (field == "id") e.id = value, any = true;
-                else if (field == "event") e.event = value, any = true;
-                else if (field == "data") e.data += (e.data.empty() ? "" : "\n") + value, any = true;
+                if (field == "id")
+                    e.id = value, any = true;
+                else if (field == "event")
+                    e.event = value, any = true;
+                else if (field == "data")
+                    e.data += (e.data.empty() ? "" : "\n") + value, any = true;
             }
             if (comment && !any && heartbeats) ++*heartbeats;
             if (!any || e.data.empty()) continue;
@@ -222,13 +241,15 @@ std::vector<SseEvent> readEvents(unsigned short port, const std::string& target,
     return events;
 }
 
-ServerProcess::ServerProcess(const std::string& binary, const fs::path& dataDir,
+ServerProcess::ServerProcess(const std::string& binary,
+                             const fs::path& dataDir,
                              const std::vector<std::string>& extraArgs,
                              const std::vector<std::pair<std::string, std::string>>& env) {
     fs::create_directories(dataDir);
     logFile_ = dataDir.parent_path() / (dataDir.filename().string() + "-server.log");
-    std::vector<std::string> args = {binary, "serve", "--host", "127.0.0.1", "--port", "0",
-                                     "--data-dir", dataDir.string(), "--http-threads", "2"};
+    std::vector<std::string> args = {binary,           "serve", "--host",     "127.0.0.1",
+                                     "--port",         "0",     "--data-dir", dataDir.string(),
+                                     "--http-threads", "2"};
     args.insert(args.end(), extraArgs.begin(), extraArgs.end());
     std::ofstream(logFile_, std::ios::trunc).flush();  // a restart must not find the old port
     pid_ = ::fork();
@@ -237,9 +258,11 @@ ServerProcess::ServerProcess(const std::string& binary, const fs::path& dataDir,
         const int fd = ::open(logFile_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0600);
         ::dup2(fd, 1);
         ::dup2(fd, 2);
-        for (const auto& [k, v] : env) ::setenv(k.c_str(), v.c_str(), 1);
+        for (const auto& [k, v] : env)
+            ::setenv(k.c_str(), v.c_str(), 1);
         std::vector<char*> argv;
-        for (auto& a : args) argv.push_back(a.data());
+        for (auto& a : args)
+            argv.push_back(a.data());
         argv.push_back(nullptr);
         ::execv(binary.c_str(), argv.data());
         ::_exit(127);
@@ -301,7 +324,8 @@ std::string ServerProcess::output() const {
     return os.str();
 }
 
-std::pair<int, std::string> runCommand(const std::string& binary, const std::vector<std::string>& args) {
+std::pair<int, std::string> runCommand(const std::string& binary,
+                                       const std::vector<std::string>& args) {
     int pipeFds[2];
     if (::pipe(pipeFds) != 0) throw std::runtime_error("pipe failed");
     const pid_t pid = ::fork();
@@ -311,7 +335,8 @@ std::pair<int, std::string> runCommand(const std::string& binary, const std::vec
         std::vector<std::string> all = {binary};
         all.insert(all.end(), args.begin(), args.end());
         std::vector<char*> argv;
-        for (auto& a : all) argv.push_back(a.data());
+        for (auto& a : all)
+            argv.push_back(a.data());
         argv.push_back(nullptr);
         ::execv(binary.c_str(), argv.data());
         ::_exit(127);
@@ -320,14 +345,17 @@ std::pair<int, std::string> runCommand(const std::string& binary, const std::vec
     std::string out;
     char buf[4096];
     ssize_t n;
-    while ((n = ::read(pipeFds[0], buf, sizeof buf)) > 0) out.append(buf, static_cast<std::size_t>(n));
+    while ((n = ::read(pipeFds[0], buf, sizeof buf)) > 0)
+        out.append(buf, static_cast<std::size_t>(n));
     ::close(pipeFds[0]);
     int status = 0;
     ::waitpid(pid, &status, 0);
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
-nlohmann::json waitForFinal(Client& client, const std::string& jobId, std::chrono::milliseconds timeout) {
+nlohmann::json waitForFinal(Client& client,
+                            const std::string& jobId,
+                            std::chrono::milliseconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     nlohmann::json last;
     while (std::chrono::steady_clock::now() < deadline) {

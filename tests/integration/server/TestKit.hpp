@@ -11,23 +11,22 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace mantafsi::testkit {
 
 /// A fresh directory under the system temp dir, removed at destruction.
 class TempDir {
-public:
+  public:
     TempDir();
     ~TempDir();
     TempDir(const TempDir&) = delete;
     TempDir& operator=(const TempDir&) = delete;
     const std::filesystem::path& path() const { return path_; }
 
-private:
+  private:
     std::filesystem::path path_;
 };
 
@@ -44,25 +43,29 @@ struct HttpResult {
 
 /// A keep-alive HTTP/1.1 connection to 127.0.0.1:port (reconnects when the server closed it).
 class Client {
-public:
+  public:
     explicit Client(unsigned short port, std::string token = {});
     ~Client();
     Client(const Client&) = delete;
     Client& operator=(const Client&) = delete;
 
     /// Sends a request; `headers` are added (and may override Authorization/Content-Type).
-    HttpResult request(const std::string& method, const std::string& target, const std::string& body = {},
+    HttpResult request(const std::string& method,
+                       const std::string& target,
+                       const std::string& body = {},
                        const std::vector<std::pair<std::string, std::string>>& headers = {});
-    HttpResult get(const std::string& target, const std::vector<std::pair<std::string, std::string>>& headers = {}) {
+    HttpResult get(const std::string& target,
+                   const std::vector<std::pair<std::string, std::string>>& headers = {}) {
         return request("GET", target, {}, headers);
     }
-    HttpResult postJson(const std::string& target, const std::string& body,
+    HttpResult postJson(const std::string& target,
+                        const std::string& body,
                         const std::vector<std::pair<std::string, std::string>>& headers = {});
 
     /// Token sent as Bearer (empty: none).
     void setToken(std::string token) { token_ = std::move(token); }
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
     std::string token_;
@@ -70,7 +73,8 @@ private:
 
 /// Sends raw bytes on a new connection and returns everything the server sends back until it
 /// closes the connection or `timeout` passes.
-std::string rawExchange(unsigned short port, const std::string& bytes,
+std::string rawExchange(unsigned short port,
+                        const std::string& bytes,
                         std::chrono::milliseconds timeout = std::chrono::milliseconds(5000));
 
 /// One Server-Sent Event.
@@ -81,15 +85,20 @@ struct SseEvent {
 /// Opens GET target as an event stream and calls `onEvent` for each event until it returns
 /// false, the server closes the stream, or `timeout` passes. Returns the events seen; comment
 /// lines (heartbeats) are counted in `heartbeats` when not null.
-std::vector<SseEvent> readEvents(unsigned short port, const std::string& target, const std::string& token,
-                                 const std::string& lastEventId, const std::function<bool(const SseEvent&)>& onEvent,
-                                 std::chrono::milliseconds timeout, int* heartbeats = nullptr);
+std::vector<SseEvent> readEvents(unsigned short port,
+                                 const std::string& target,
+                                 const std::string& token,
+                                 const std::string& lastEventId,
+                                 const std::function<bool(const SseEvent&)>& onEvent,
+                                 std::chrono::milliseconds timeout,
+                                 int* heartbeats = nullptr);
 
 /// A server child process (`BINARY serve --port 0 --data-dir DIR …`).
 class ServerProcess {
-public:
+  public:
     /// Starts the server and waits until it prints its port.
-    ServerProcess(const std::string& binary, const std::filesystem::path& dataDir,
+    ServerProcess(const std::string& binary,
+                  const std::filesystem::path& dataDir,
                   const std::vector<std::string>& extraArgs = {},
                   const std::vector<std::pair<std::string, std::string>>& env = {});
     ~ServerProcess();
@@ -106,7 +115,7 @@ public:
     /// Everything the server printed so far (stdout and stderr).
     std::string output() const;
 
-private:
+  private:
     pid_t pid_ = -1;
     unsigned short port_ = 0;
     std::string token_;
@@ -114,10 +123,13 @@ private:
 };
 
 /// Runs `BINARY args…` to completion and returns (exit status, stdout).
-std::pair<int, std::string> runCommand(const std::string& binary, const std::vector<std::string>& args);
+std::pair<int, std::string> runCommand(const std::string& binary,
+                                       const std::vector<std::string>& args);
 
 /// Polls GET /jobs/{id} until the status is final or `timeout` passes; returns the last status.
-nlohmann::json waitForFinal(Client& client, const std::string& jobId, std::chrono::milliseconds timeout);
+nlohmann::json waitForFinal(Client& client,
+                            const std::string& jobId,
+                            std::chrono::milliseconds timeout);
 
 /// A bundled preset's text, fetched from GET /presets/{name}.
 std::string presetText(Client& client, const std::string& name);

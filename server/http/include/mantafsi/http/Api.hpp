@@ -6,17 +6,15 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
-#include <nlohmann/json_fwd.hpp>
-
 #include "mantafsi/http/Limits.hpp"
 #include "mantafsi/http/Message.hpp"
 #include "mantafsi/store/Store.hpp"
-
 
 namespace mantafsi::jobs {
 class EventHub;
@@ -28,12 +26,12 @@ namespace mantafsi::http {
 
 /// What the API handler needs to know about its deployment.
 struct ApiConfig {
-    HttpLimits limits;                       ///< Named limits.
-    std::filesystem::path dataDir;           ///< Artifacts live below it.
-    std::filesystem::path staticDir;         ///< The viewer's files (web-static/); may not exist.
-    std::vector<std::string> corsOrigins;    ///< Origins allowed cross-origin access (exact match).
-    int workers = 1;                         ///< Worker threads (default sweep maxParallel).
-    std::string version;                     ///< mantafsi version for /health and /processes/fsi.
+    HttpLimits limits;                     ///< Named limits.
+    std::filesystem::path dataDir;         ///< Artifacts live below it.
+    std::filesystem::path staticDir;       ///< The viewer's files (web-static/); may not exist.
+    std::vector<std::string> corsOrigins;  ///< Origins allowed cross-origin access (exact match).
+    int workers = 1;                       ///< Worker threads (default sweep maxParallel).
+    std::string version;                   ///< mantafsi version for /health and /processes/fsi.
 };
 
 /// The OGC API – Processes-shaped REST API as a pure function from Request to Response: no
@@ -43,8 +41,11 @@ struct ApiConfig {
 /// Adding a route is one line in the table in Api.cpp; the handler gets the request, the
 /// authenticated user and the path parameters.
 class Api {
-public:
-    Api(ApiConfig config, store::Store& store, jobs::JobQueue& queue, jobs::EventHub& events,
+  public:
+    Api(ApiConfig config,
+        store::Store& store,
+        jobs::JobQueue& queue,
+        jobs::EventHub& events,
         jobs::Metrics& metrics);
     ~Api();
     Api(const Api&) = delete;
@@ -60,10 +61,10 @@ public:
 
     /// One state of a job for an event stream: the event id and the status document.
     struct StreamState {
-        bool exists = false;   ///< The job is still there.
-        std::string eventId;   ///< Id of this state (EventHub version).
-        std::string json;      ///< Status document, one line.
-        bool final = false;    ///< The job reached a final state: close after sending.
+        bool exists = false;  ///< The job is still there.
+        std::string eventId;  ///< Id of this state (EventHub version).
+        std::string json;     ///< Status document, one line.
+        bool final = false;   ///< The job reached a final state: close after sending.
     };
     /// Current state of a job for its event stream (the stream was authorised when opened).
     StreamState streamState(const std::string& jobId);
@@ -76,8 +77,11 @@ public:
 
     /// A problem response for errors found by the transport (413, 431, 400), with the common
     /// headers and counted in the metrics.
-    Response transportProblem(const Request& request, int status, const std::string& slug,
-                              const std::string& title, const std::string& detail);
+    Response transportProblem(const Request& request,
+                              int status,
+                              const std::string& slug,
+                              const std::string& title,
+                              const std::string& detail);
 
     /// Path parameters of a matched route, in pattern order.
     using Params = std::vector<std::string>;
@@ -87,7 +91,7 @@ public:
     /// One row of the routing table.
     struct Route;
 
-private:
+  private:
     static const std::vector<Route>& routeTable();
     Response dispatch(const Request& request);
     std::optional<store::User> authenticate(const Request& request, Response& failure);
@@ -120,7 +124,9 @@ private:
     Response getPresets(const Request&, const store::User&, const Params&);
     Response getPreset(const Request&, const store::User&, const Params&);
 
-    Response submitCase(const Request& request, const store::User& user, const nlohmann::json& document,
+    Response submitCase(const Request& request,
+                        const store::User& user,
+                        const nlohmann::json& document,
                         const std::string& pointerPrefix);
     Response sweepDocument(const std::string& sweepId, int status);
 
@@ -134,7 +140,8 @@ private:
     std::filesystem::path canonicalDataDir_;
 
     std::mutex tokenMutex_;
-    std::unordered_map<std::string, store::User> tokenCache_;  ///< Token hash → user (tokens are never revoked).
+    std::unordered_map<std::string, store::User>
+        tokenCache_;  ///< Token hash → user (tokens are never revoked).
 };
 
 }  // namespace mantafsi::http

@@ -12,7 +12,7 @@ class Api;
 /// hands each to Api::handle(), writes the response (files and byte ranges streamed, event
 /// streams kept open). Beast stays inside HttpServer.cpp.
 class HttpServer {
-public:
+  public:
     /// Binds `host`:`port` (port 0 picks a free one) and prepares `threads` network threads.
     /// Throws std::runtime_error when the address cannot be bound.
     HttpServer(Api& api, const std::string& host, unsigned short port, int threads);
@@ -29,7 +29,7 @@ public:
     /// Stops accepting, closes every connection (event streams included) and joins the threads.
     void stop();
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

@@ -14,7 +14,7 @@ struct Request {
     std::string method;  ///< Upper-case method, e.g. "GET".
     std::string target;  ///< Request target as sent: path and query, still percent-encoded.
     std::vector<std::pair<std::string, std::string>> headers;  ///< Names in lower case.
-    std::string body;    ///< Entity body (already limited by HttpLimits::maxBodyBytes).
+    std::string body;  ///< Entity body (already limited by HttpLimits::maxBodyBytes).
 
     /// First value of a header (name in lower case), or "" when absent.
     std::string_view header(std::string_view lowerName) const;
@@ -22,7 +22,7 @@ struct Request {
 
 /// A file opened for a response; closes its descriptor when the last owner lets go.
 class OpenFile {
-public:
+  public:
     explicit OpenFile(int fd) : fd_(fd) {}
     ~OpenFile();
     OpenFile(const OpenFile&) = delete;
@@ -32,22 +32,23 @@ public:
     /// Takes the descriptor away from this object (the caller closes it).
     int release() { return std::exchange(fd_, -1); }
 
-private:
+  private:
     int fd_;
 };
 
 /// An HTTP response from the API handler. Exactly one of: `body`, a file slice, or an event
 /// stream (`sseJobId` not empty) that the transport keeps open.
 struct Response {
-    int status = 200;                                         ///< HTTP status code.
-    std::vector<std::pair<std::string, std::string>> headers; ///< Extra headers (Content-Type included).
-    std::string body;                                         ///< Entity body.
-    std::shared_ptr<OpenFile> file;                           ///< File to send instead of `body`.
-    std::uint64_t fileOffset = 0;                             ///< First byte of the file slice.
-    std::uint64_t fileLength = 0;                             ///< Bytes of the file slice.
-    std::string sseJobId;                                     ///< Stream this job's events.
-    std::string sseLastEventId;                               ///< Last-Event-ID the client sent.
-    bool close = false;                                       ///< Close the connection after sending.
+    int status = 200;  ///< HTTP status code.
+    std::vector<std::pair<std::string, std::string>>
+        headers;                     ///< Extra headers (Content-Type included).
+    std::string body;                ///< Entity body.
+    std::shared_ptr<OpenFile> file;  ///< File to send instead of `body`.
+    std::uint64_t fileOffset = 0;    ///< First byte of the file slice.
+    std::uint64_t fileLength = 0;    ///< Bytes of the file slice.
+    std::string sseJobId;            ///< Stream this job's events.
+    std::string sseLastEventId;      ///< Last-Event-ID the client sent.
+    bool close = false;              ///< Close the connection after sending.
 
     /// Sets (replacing) a header.
     void set(std::string name, std::string value);

@@ -11,8 +11,8 @@ namespace mantafsi::http {
 /// Result of interpreting a Range header against a representation of `size` bytes (RFC 9110 §14).
 struct RangeDecision {
     enum class Kind {
-        Full,           ///< No usable Range (absent, malformed or several ranges): send 200 and all.
-        Partial,        ///< One satisfiable range: send 206 with bytes [first, last].
+        Full,     ///< No usable Range (absent, malformed or several ranges): send 200 and all.
+        Partial,  ///< One satisfiable range: send 206 with bytes [first, last].
         Unsatisfiable,  ///< Send 416 with Content-Range: bytes */size.
     };
     Kind kind = Kind::Full;
@@ -42,8 +42,8 @@ std::pair<std::string_view, std::string_view> splitTarget(std::string_view targe
 /// Query parameters, decoded ('+' means space); malformed escapes drop the pair.
 std::vector<std::pair<std::string, std::string>> parseQuery(std::string_view query);
 
-/// Deepest array/object nesting of a JSON text, scanning brackets outside strings; stops counting at
-/// `limit` + 1, so it is linear and never recurses.
+/// Deepest array/object nesting of a JSON text, scanning brackets outside strings; stops counting
+/// at `limit` + 1, so it is linear and never recurses.
 int jsonNestingDepth(std::string_view text, int limit);
 
 /// RFC 3339 UTC time with milliseconds, e.g. "2026-12-13T15:51:33.123Z", from Unix microseconds.

@@ -17,7 +17,7 @@ namespace mantafsi::jobs {
 /// read the current state themselves: slow streams coalesce changes instead of queueing them.
 /// Thread-safe; listeners are called on the publishing thread and must only post work.
 class EventHub {
-public:
+  public:
     using Listener = std::function<void()>;
 
     EventHub();
@@ -31,7 +31,7 @@ public:
     /// Event id of the job's latest change (the start id when none was seen by this process).
     std::uint64_t version(const std::string& jobId) const;
 
-private:
+  private:
     struct Entry {
         std::uint64_t version = 0;
         std::vector<std::pair<std::uint64_t, Listener>> listeners;

@@ -26,19 +26,22 @@ class Metrics;
 /// What runs one case: runner::runCase in production; the signature is runCase's, so tests and
 /// tools can pass another solver without touching the queue.
 using Executor = std::function<runner::Outcome(const nlohmann::json& normalizedCase,
-                                               const std::filesystem::path& outDir, const runner::Options& options,
+                                               const std::filesystem::path& outDir,
+                                               const runner::Options& options,
                                                const runner::ProgressCallback& progress,
                                                const std::atomic<bool>& cancel)>;
 
 /// Settings of the worker pool.
 struct QueueOptions {
-    std::filesystem::path dataDir;        ///< Holds work/ (runs in progress) and results/ (finished runs).
-    int workers = 1;                      ///< Jobs running at once.
-    int solverThreads = 1;                ///< Threads each job's solver may use (runner::Options::threads).
-    long maxRunningPerUser = 1;           ///< Jobs of one user running at once.
-    double wallTimeLimitSeconds = 0.0;    ///< Per-job wall-time limit, s (0 = none).
-    double progressPersistSeconds = 2.0;  ///< Progress is written to the store at most this often, s.
-    double idlePollSeconds = 1.0;         ///< An idle worker looks for claimable jobs this often, s.
+    std::filesystem::path
+        dataDir;                 ///< Holds work/ (runs in progress) and results/ (finished runs).
+    int workers = 1;             ///< Jobs running at once.
+    int solverThreads = 1;       ///< Threads each job's solver may use (runner::Options::threads).
+    long maxRunningPerUser = 1;  ///< Jobs of one user running at once.
+    double wallTimeLimitSeconds = 0.0;  ///< Per-job wall-time limit, s (0 = none).
+    double progressPersistSeconds =
+        2.0;                       ///< Progress is written to the store at most this often, s.
+    double idlePollSeconds = 1.0;  ///< An idle worker looks for claimable jobs this often, s.
 };
 
 /// Live progress of a running job (newer than the store's copy).
@@ -57,8 +60,12 @@ struct LiveProgress {
 /// crash at any point the job is either still "running" (re-queued by recovery, its directories
 /// discarded) or final with every artifact on disk.
 class JobQueue {
-public:
-    JobQueue(store::Store& store, EventHub& events, Metrics& metrics, Executor executor, QueueOptions options);
+  public:
+    JobQueue(store::Store& store,
+             EventHub& events,
+             Metrics& metrics,
+             Executor executor,
+             QueueOptions options);
     ~JobQueue();
     JobQueue(const JobQueue&) = delete;
     JobQueue& operator=(const JobQueue&) = delete;
@@ -81,7 +88,7 @@ public:
     /// Directory with a job's finished results, relative to the data directory.
     static std::string resultsDirName(const std::string& jobId);
 
-private:
+  private:
     enum class StopReason : int { None = 0, User = 1, WallTime = 2, Shutdown = 3 };
     struct Running {
         std::atomic<bool> cancel{false};

@@ -9,9 +9,10 @@ namespace mantafsi::jobs {
 
 /// Process-wide counters for GET /metrics (lock-free; relaxed ordering is enough for counts).
 class Metrics {
-public:
+  public:
     /// Upper bounds of the job-duration histogram buckets, s (the last bucket is +Inf).
-    static constexpr std::array<double, 9> kDurationBuckets = {1, 5, 10, 30, 60, 300, 900, 3600, 14400};
+    static constexpr std::array<double, 9> kDurationBuckets = {1,   5,   10,   30,   60,
+                                                               300, 900, 3600, 14400};
 
     /// Counts an HTTP response with this status code.
     void countResponse(int status);
@@ -21,7 +22,7 @@ public:
     /// Prometheus text-format lines for the counters (without the gauges read from the store).
     std::string prometheusText() const;
 
-private:
+  private:
     std::array<std::atomic<std::uint64_t>, 6> responsesByClass_{};  ///< Index = status / 100.
     std::array<std::atomic<std::uint64_t>, 600> responsesByCode_{};
     std::array<std::atomic<std::uint64_t>, kDurationBuckets.size() + 1> durationBuckets_{};

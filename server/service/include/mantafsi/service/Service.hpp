@@ -12,20 +12,20 @@ namespace mantafsi::service {
 
 /// Everything `mantafsi serve` can be told (docs/service.md lists the flags).
 struct ServiceConfig {
-    std::string host = "127.0.0.1";            ///< Address to listen on.
-    unsigned short port = 8080;                ///< Port (0 = any free port, printed at start).
-    std::filesystem::path dataDir = "var";     ///< Database, results and the admin token.
-    int workers = 0;                           ///< Jobs running at once (0 = number of cores).
-    int solverThreads = 0;                     ///< Solver threads per job (0 = cores / workers, at least 1).
-    int httpThreads = 2;                       ///< Network threads.
-    long maxRunningPerUser = 0;                ///< Jobs of one user running at once (0 = workers).
+    std::string host = "127.0.0.1";         ///< Address to listen on.
+    unsigned short port = 8080;             ///< Port (0 = any free port, printed at start).
+    std::filesystem::path dataDir = "var";  ///< Database, results and the admin token.
+    int workers = 0;                        ///< Jobs running at once (0 = number of cores).
+    int solverThreads = 0;       ///< Solver threads per job (0 = cores / workers, at least 1).
+    int httpThreads = 2;         ///< Network threads.
+    long maxRunningPerUser = 0;  ///< Jobs of one user running at once (0 = workers).
     double wallTimeLimitSeconds = 6 * 3600.0;  ///< Per-job wall-time limit, s (0 = none).
     int maxAttempts = 3;                       ///< Starts of a job before an interrupted one fails.
-    double retentionDays = 30.0;               ///< Finished jobs are deleted after this, days (0 = keep).
-    double retentionCheckSeconds = 3600.0;     ///< How often retention runs, s.
-    std::filesystem::path staticDir;           ///< Viewer files (empty = installed or source web-static/).
-    std::vector<std::string> corsOrigins;      ///< Origins allowed cross-origin access.
-    http::HttpLimits limits;                   ///< Request and admission limits.
+    double retentionDays = 30.0;  ///< Finished jobs are deleted after this, days (0 = keep).
+    double retentionCheckSeconds = 3600.0;  ///< How often retention runs, s.
+    std::filesystem::path staticDir;  ///< Viewer files (empty = installed or source web-static/).
+    std::vector<std::string> corsOrigins;  ///< Origins allowed cross-origin access.
+    http::HttpLimits limits;               ///< Request and admission limits.
 };
 
 /// The directory the viewer is served from when none is configured: an installed

@@ -11,7 +11,9 @@ namespace mantafsi::store {
 /// Writes `data` to `path` atomically: a temporary file beside it, fsync, rename over `path`,
 /// fsync of the directory. After a crash `path` holds either the old or the new content.
 /// `mode` is the permission of the new file (e.g. 0600 for secrets). Throws on I/O errors.
-void writeFileAtomically(const std::filesystem::path& path, std::string_view data, unsigned mode = 0644);
+void writeFileAtomically(const std::filesystem::path& path,
+                         std::string_view data,
+                         unsigned mode = 0644);
 
 /// fsync of a file or directory by path. Throws on failure.
 void fsyncPath(const std::filesystem::path& path);
@@ -19,8 +21,8 @@ void fsyncPath(const std::filesystem::path& path);
 /// Digest and size of a regular file, read through a descriptor opened without following
 /// symbolic links; the file is fsync'ed first so the digest describes durable content.
 struct FileDigest {
-    std::string sha256;     ///< 64 hex digits.
-    std::uint64_t size = 0; ///< Bytes.
+    std::string sha256;      ///< 64 hex digits.
+    std::uint64_t size = 0;  ///< Bytes.
 };
 
 /// Returns std::nullopt when `path` is not a regular file (missing, a directory, a symlink…).

@@ -41,18 +41,18 @@ struct User {
 
 /// One job, as stored (the case document is fetched separately: it can be large).
 struct JobRow {
-    std::int64_t seq = 0;          ///< Insertion order; the keyset for pagination.
-    std::string id;                ///< Public job id (UUID).
-    std::int64_t userId = 0;       ///< Owner.
-    std::string sweepId;           ///< Parent sweep, or empty.
-    int sweepIndex = -1;           ///< Position in the parent sweep, or -1.
-    std::string status;            ///< One of status::k*.
-    double progress = 0.0;         ///< 0–100, persisted at most every few seconds while running.
-    std::string message;           ///< Human-readable state detail.
+    std::int64_t seq = 0;     ///< Insertion order; the keyset for pagination.
+    std::string id;           ///< Public job id (UUID).
+    std::int64_t userId = 0;  ///< Owner.
+    std::string sweepId;      ///< Parent sweep, or empty.
+    int sweepIndex = -1;      ///< Position in the parent sweep, or -1.
+    std::string status;       ///< One of status::k*.
+    double progress = 0.0;    ///< 0–100, persisted at most every few seconds while running.
+    std::string message;      ///< Human-readable state detail.
     Micros created = 0, started = 0, finished = 0, updated = 0;  ///< 0 when not yet.
-    int attempt = 0;               ///< Times the job was started.
-    std::string failureKind;       ///< Typed reason when failed.
-    std::string failureMessage;    ///< Detail when failed.
+    int attempt = 0;                                             ///< Times the job was started.
+    std::string failureKind;                                     ///< Typed reason when failed.
+    std::string failureMessage;                                  ///< Detail when failed.
     long failedStep = -1;          ///< Time step of a numerical failure, or -1.
     bool incomplete = false;       ///< Results are partial (failed or dismissed while running).
     bool cancelRequested = false;  ///< DELETE arrived while running.
@@ -63,28 +63,28 @@ struct JobRow {
 
 /// One stored result file.
 struct ArtifactRow {
-    std::string name;       ///< Name within the job (as the runner reported it).
-    std::string mediaType;  ///< Content type.
-    std::string role;       ///< "summary", "timeseries", "image", "vtk", …
-    std::uint64_t size = 0; ///< Bytes.
-    std::string sha256;     ///< Hex digest; the ETag.
-    std::string relPath;    ///< Path below the data directory (never from a URL).
+    std::string name;        ///< Name within the job (as the runner reported it).
+    std::string mediaType;   ///< Content type.
+    std::string role;        ///< "summary", "timeseries", "image", "vtk", …
+    std::uint64_t size = 0;  ///< Bytes.
+    std::string sha256;      ///< Hex digest; the ETag.
+    std::string relPath;     ///< Path below the data directory (never from a URL).
 };
 
 /// A parameter sweep.
 struct SweepRow {
-    std::string id;            ///< Public id (UUID).
-    std::int64_t userId = 0;   ///< Owner.
-    Micros created = 0;        ///< Creation time.
-    int maxParallel = 1;       ///< Children running at once, at most.
-    std::string varyJson;      ///< {"pointer": [values…]} as submitted.
+    std::string id;           ///< Public id (UUID).
+    std::int64_t userId = 0;  ///< Owner.
+    Micros created = 0;       ///< Creation time.
+    int maxParallel = 1;      ///< Children running at once, at most.
+    std::string varyJson;     ///< {"pointer": [values…]} as submitted.
 };
 
 /// A job to insert.
 struct NewJob {
-    std::string caseJson;           ///< Normalised case document.
-    double costCoreSeconds = 0.0;   ///< Admission estimate.
-    std::string sweepValuesJson;    ///< For sweep members.
+    std::string caseJson;          ///< Normalised case document.
+    double costCoreSeconds = 0.0;  ///< Admission estimate.
+    std::string sweepValuesJson;   ///< For sweep members.
 };
 
 /// Outcome of an insertion.
@@ -93,7 +93,7 @@ struct InsertResult {
     Kind kind = Kind::Created;
     std::vector<std::string> jobIds;  ///< New (or, when replayed, original) job ids.
     std::string sweepId;              ///< For sweeps.
-    long queued = 0;                  ///< The user's accepted jobs before this insertion (QueueFull).
+    long queued = 0;  ///< The user's accepted jobs before this insertion (QueueFull).
 };
 
 /// A job claimed by a worker: the row plus the case document.
@@ -114,7 +114,7 @@ using StatusCounts = std::map<std::string, long>;
 /// throw std::runtime_error on database errors (disk full, corruption); the HTTP layer maps
 /// them to 500 without detail.
 class Store {
-public:
+  public:
     /// Opens (creating if needed) the database and applies pending migrations.
     explicit Store(const std::filesystem::path& dbFile);
     ~Store();
@@ -138,15 +138,20 @@ public:
     // --- jobs ---------------------------------------------------------------------------
     /// Inserts jobs (one, or a sweep's children with `sweep` set) in one durable transaction,
     /// honouring the idempotency key (if not empty) and the per-user queue limit.
-    InsertResult insertJobs(std::int64_t userId, const std::vector<NewJob>& jobs, const SweepRow* sweep,
-                            const std::string& idempotencyKey, const std::string& requestHash,
+    InsertResult insertJobs(std::int64_t userId,
+                            const std::vector<NewJob>& jobs,
+                            const SweepRow* sweep,
+                            const std::string& idempotencyKey,
+                            const std::string& requestHash,
                             long maxQueuedPerUser);
     /// The job, if it exists.
     std::optional<JobRow> job(const std::string& id);
     /// Accepted jobs inserted before this one (0 = next to start).
     long queuePosition(std::int64_t seq);
     /// A user's (or, with userId 0, everyone's) jobs, newest first, seq < beforeSeq (0 = none).
-    std::vector<JobRow> listJobs(std::int64_t userId, const std::vector<std::string>& statuses, int limit,
+    std::vector<JobRow> listJobs(std::int64_t userId,
+                                 const std::vector<std::string>& statuses,
+                                 int limit,
                                  std::int64_t beforeSeq);
     /// Accepted jobs of a user.
     long queuedCount(std::int64_t userId);
@@ -159,9 +164,15 @@ public:
 
     /// Final outcome of a run, with its artifacts, in one durable transaction. A job dismissed
     /// while running keeps status dismissed and gains its partial artifacts.
-    void finishJob(const std::string& id, const std::string& finalStatus, const std::string& message,
-                   const std::string& failureKind, const std::string& failureMessage, long failedStep,
-                   bool incomplete, const std::string& summaryJson, const std::vector<ArtifactRow>& artifacts);
+    void finishJob(const std::string& id,
+                   const std::string& finalStatus,
+                   const std::string& message,
+                   const std::string& failureKind,
+                   const std::string& failureMessage,
+                   long failedStep,
+                   bool incomplete,
+                   const std::string& summaryJson,
+                   const std::vector<ArtifactRow>& artifacts);
     /// Puts a running job back in the queue (shutdown drain); the attempt is not counted.
     void requeue(const std::string& id, const std::string& message);
     /// DELETE: an accepted job becomes dismissed; a running one becomes dismissed with
@@ -169,7 +180,8 @@ public:
     std::optional<std::string> dismiss(const std::string& id);
     /// After an unclean stop: running jobs go back to accepted (or fail when `maxAttempts` starts
     /// were used up). Returns the ids re-queued and failed.
-    std::pair<std::vector<std::string>, std::vector<std::string>> recoverInterrupted(int maxAttempts);
+    std::pair<std::vector<std::string>, std::vector<std::string>> recoverInterrupted(
+        int maxAttempts);
 
     /// Artifacts of a job, by name.
     std::vector<ArtifactRow> artifacts(const std::string& jobId);
@@ -196,7 +208,7 @@ public:
     /// Dismisses every unfinished child; returns the ids of children that were running.
     std::vector<std::string> dismissSweep(const std::string& sweepId);
 
-private:
+  private:
     struct Statement;
     class Txn;
     sqlite3_stmt* prepare(const char* sql);

@@ -4,6 +4,7 @@
 #                    (mantafsi serve on 127.0.0.1:8080, data in ./var; extra arguments go to serve)
 #   ./dev.sh test    install missing packages, build, run every test suite, print a summary
 #   ./dev.sh bench   build and run the benchmarks (bench/), not part of the tests
+#   ./dev.sh browser-test   only the viewer's browser tests (tests/browser), with the built server
 #   ./dev.sh setup [STAGES]   only install the missing Debian packages (default: build,runtime,test)
 # Settings (environment): MANTAFSI_PRESET (release), MANTAFSI_JOBS (nproc), MANTAFSI_DATA_DIR (./var),
 # MANTAFSI_HOST (127.0.0.1), MANTAFSI_PORT (8080).
@@ -37,6 +38,8 @@ setup() {
     local stages=${1:-build,runtime,test}
     local missing=()
     for p in $(packages_for "$stages"); do
+        # NodeSource's nodejs package bundles npm and conflicts with Debian's npm package.
+        if [[ $p == npm ]] && command -v npm >/dev/null; then continue; fi
         if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
             missing+=("$p")
         fi
@@ -73,20 +76,43 @@ cmd_test() {
     log "running the test suites (ctest, $JOBS in parallel)"
     local rc=0
     ctest --preset "$PRESET" -j "$JOBS" --output-junit "$BUILD_DIR/ctest-junit.xml" || rc=$?
-    summarise "$BUILD_DIR/ctest-junit.xml"
+    browser_tests "$BUILD_DIR/browser-tests.log" || rc=1
+    summarise "$BUILD_DIR/ctest-junit.xml" "$BUILD_DIR/browser-tests.log"
     return "$rc"
 }
 
-# Prints "N passed, N failed, N skipped" from ctest's JUnit file.
+# The viewer's browser tests (tests/browser): vendor uPlot, then Chromium against a real server.
+# The suite starts its own `mantafsi serve` on 127.0.0.1 (free port, temporary data directory).
+browser_tests() {
+    local logfile=$1
+    log "running the browser tests (tests/browser, Chromium headless)"
+    : >"$logfile"
+    "$ROOT/web-static/build.sh" || { echo "0 passed, 1 failed" >>"$logfile"; return 1; }
+    (cd "$ROOT/tests/browser" && MANTAFSI_BIN="$BUILD_DIR/server/mantafsi" timeout 240 node run.mjs) 2>&1 | tee "$logfile"
+    return "${PIPESTATUS[0]}"
+}
+
+# Prints "N passed, N failed, N skipped" from ctest's JUnit file, plus the browser suite's
+# closing "N passed, N failed" line when a log of it is given.
 summarise() {
-    local junit=$1
-    [[ -f $junit ]] || { log "no test report at $junit"; return; }
+    local junit=$1 browser=${2:-}
+    local bpassed=0 bfailed=0 line
+    if [[ -n $browser ]]; then
+        line=$(grep -E '^[0-9]+ passed, [0-9]+ failed$' "$browser" 2>/dev/null | tail -n1 || true)
+        if [[ -n $line ]]; then
+            bpassed=${line%% passed*}; bfailed=${line#*passed, }; bfailed=${bfailed%% failed}
+        else
+            bfailed=1
+        fi
+        log "browser tests: $bpassed passed, $bfailed failed"
+    fi
+    [[ -f $junit ]] || { log "no test report at $junit"; echo "$bpassed passed, $bfailed failed, 0 skipped"; return; }
     local total failures skipped
     total=$(grep -o 'tests="[0-9]*"' "$junit" | head -n1 | grep -o '[0-9]*')
     failures=$(grep -o 'failures="[0-9]*"' "$junit" | head -n1 | grep -o '[0-9]*')
     skipped=$(grep -o 'skipped="[0-9]*"' "$junit" | head -n1 | grep -o '[0-9]*')
     total=${total:-0}; failures=${failures:-0}; skipped=${skipped:-0}
-    echo "$((total - failures - skipped)) passed, $failures failed, $skipped skipped"
+    echo "$((total - failures - skipped + bpassed)) passed, $((failures + bfailed)) failed, $skipped skipped"
 }
 
 cmd_bench() {
@@ -103,6 +129,10 @@ case ${1:-} in
     run) shift; cmd_run "$@" ;;
     test) shift; cmd_test "$@" ;;
     bench) shift; cmd_bench "$@" ;;
+    browser-test)
+        shift; setup test
+        [[ -x $BUILD_DIR/server/mantafsi ]] || { log "no server at $BUILD_DIR/server/mantafsi: run ./dev.sh test first"; exit 1; }
+        mkdir -p "$BUILD_DIR"; browser_tests "$BUILD_DIR/browser-tests.log" ;;
     setup) shift; setup "${1:-build,runtime,test}" ;;
     *) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
 esac

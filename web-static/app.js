@@ -631,6 +631,9 @@ async function sweepPage(signal, id) {
         el('figcaption', {}, `${label} against ${xp}`));
       plots.append(fig);
       lineChart(fig, { x: xnum, xLabel: xp, series, title: label, points: true, signal });
+      if (series.every(([, v]) => v.every((y) => y === null))) {
+        fig.append(el('p', { class: 'hint' }, `No ${label} values yet: the summary has them once a case has run at least one full flapping cycle.`));
+      }
     }
   }
 

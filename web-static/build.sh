@@ -4,7 +4,7 @@
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 pkg=$here/../tests/browser
-if [[ ! -f $pkg/node_modules/uplot/dist/uPlot.iife.min.js ]]; then
+if [[ ! -f $pkg/node_modules/uplot/dist/uPlot.iife.min.js || $pkg/package-lock.json -nt $pkg/node_modules/.package-lock.json ]]; then
     (cd "$pkg" && npm ci --no-audit --no-fund --loglevel=error)
 fi
 mkdir -p "$here/vendor"

@@ -121,7 +121,7 @@ async function main() {
     await page.waitForSelector('#token');
     await page.getByLabel('API token').fill('mfs_not_a_token');
     await page.getByRole('button', { name: 'Sign in' }).click();
-    await page.waitForFunction(() => document.querySelector('#signin-status').textContent.includes('401'));
+    await page.waitForFunction(() => document.querySelector('#signin-status')?.textContent.includes('401'));
     await shot(page, '01-signin-wrong-token');
   });
 
@@ -133,7 +133,7 @@ async function main() {
   await test('an invalid case shows the field error and queues nothing', async () => {
     const before = (await apiCall(base, alice, '/jobs?limit=100')).body.jobs.length;
     await page.goto(`${base}/#/new`);
-    await page.waitForFunction(() => document.querySelector('#preset')?.value === 'smoke' && document.querySelector('#estimate').textContent.includes('core-seconds'));
+    await page.waitForFunction(() => document.querySelector('#preset')?.value === 'smoke' && document.querySelector('#estimate')?.textContent.includes('core-seconds'));
     await page.getByLabel('Speed U').fill('1000');
     await page.getByRole('button', { name: 'Submit', exact: true }).click();
     const err = page.locator('#f-flow-freeStream-0-error');
@@ -147,8 +147,9 @@ async function main() {
 
   await test('submit the smoke preset and see progress reach 100 %', async () => {
     await page.goto(`${base}/#/jobs`);
+    await page.waitForSelector('#jobs-table');
     await page.goto(`${base}/#/new`);
-    await page.waitForFunction(() => document.querySelector('#estimate').textContent.includes('core-seconds'));
+    await page.waitForFunction(() => document.querySelector('#estimate')?.textContent.includes('core-seconds'));
     await shot(page, '03-new-case');
     await page.getByRole('button', { name: 'Submit', exact: true }).click();
     await page.waitForURL(/#\/job\//);
@@ -177,6 +178,7 @@ async function main() {
   });
 
   await test('gallery images load (natural size > 0)', async () => {
+    assert(jobId, 'no job was submitted');
     await page.waitForFunction(() => {
       const c = [...document.querySelectorAll('#gallery canvas')];
       return c.length > 0 && c.every((x) => x.dataset.loaded === 'true');
@@ -191,6 +193,7 @@ async function main() {
   });
 
   await test('download link fetches the artifact with the token', async () => {
+    assert(jobId, 'no job was submitted');
     const [download] = await Promise.all([
       page.waitForEvent('download', { timeout: 10000 }),
       page.locator('#artifacts a', { hasText: 'summary.json' }).click(),
@@ -201,6 +204,7 @@ async function main() {
   });
 
   await test('jobs page lists the job with its progress', async () => {
+    assert(jobId, 'no job was submitted');
     await page.goto(`${base}/#/jobs`);
     const row = page.locator(`tr[data-job="${jobId}"]`);
     await row.waitFor();
@@ -210,6 +214,7 @@ async function main() {
   });
 
   await test('phone width: result page fits the screen', async () => {
+    assert(jobId, 'no job was submitted');
     await page.setViewportSize({ width: 390, height: 844 });
     await page.goto(`${base}/#/job/${jobId}`);
     await page.waitForSelector('#plots figure canvas');
@@ -242,6 +247,7 @@ async function main() {
   }, 100000);
 
   await test('a second user cannot see the first user\'s job', async () => {
+    assert(jobId, 'no job was submitted');
     const other = await newPage('bob');
     await signIn(other, base, bob);
     await other.waitForSelector('#jobs-table');

@@ -33,6 +33,7 @@ function route() {
     return;
   }
   signout.hidden = !api.token.get();
+  for (const a of document.querySelectorAll('[data-nav]')) a.hidden = !api.token.get();
   for (const a of document.querySelectorAll('[data-nav]')) {
     a.toggleAttribute('aria-current', hash.startsWith(`#/${a.dataset.nav}`));
   }
@@ -112,7 +113,8 @@ async function jobsPage(signal) {
   const table = el('table', { class: 'jobs', id: 'jobs-table' },
     el('caption', { class: 'sr-only' }, 'Your jobs, newest first'),
     el('thead', {}, el('tr', {},
-      ...['Job', 'Sweep', 'Status', 'Progress', 'Queue', 'Duration', 'Created', ''].map((h) => el('th', { scope: 'col' }, h)))),
+      ...['Job', 'Sweep', 'Status', 'Progress', 'Queue', 'Duration', 'Created', ''].map((h) =>
+        el('th', { scope: 'col', class: h === 'Sweep' || h === 'Created' ? 'wide-only' : undefined }, h)))),
     tbody);
   const sweepsBox = el('section', { id: 'sweeps', 'aria-labelledby': 'sweeps-title', hidden: true },
     el('h2', { id: 'sweeps-title' }, 'Sweeps'), el('ul'));
@@ -137,12 +139,12 @@ async function jobsPage(signal) {
       : '';
     const cells = [
       el('td', {}, el('a', { href: `#/job/${id}` }, id.slice(0, 8))),
-      el('td', {}, job.sweepID ? el('a', { href: `#/sweep/${job.sweepID}` }, job.sweepID.slice(0, 8)) : ''),
+      el('td', { class: 'wide-only' }, job.sweepID ? el('a', { href: `#/sweep/${job.sweepID}` }, job.sweepID.slice(0, 8)) : ''),
       el('td', {}, statusBadge(job.status)),
       el('td', {}, progressBar(job.progress, `Progress of job ${id.slice(0, 8)}`)),
       el('td', { class: 'num' }, job.status === 'accepted' && job.queuePosition !== undefined ? `#${job.queuePosition + 1}` : ''),
       el('td', { class: 'num' }, duration),
-      el('td', {}, fmtTime(job.created)),
+      el('td', { class: 'wide-only' }, fmtTime(job.created)),
       el('td', {}, FINAL.includes(job.status) ? '' : cancel),
     ];
     const fresh = el('tr', { 'data-job': id, 'data-status': job.status }, ...cells);
@@ -483,6 +485,10 @@ const SUMMARY_ROWS = [
 async function showResults(signal, id, box) {
   const res = await api.get(`/jobs/${id}/results`, { signal });
   const s = res.summary || {};
+  if (!(res.artifacts || []).length && !Object.keys(s).length) {
+    box.append(el('p', { class: 'hint', id: 'no-results' }, 'The run stopped before it wrote any results.'));
+    return;
+  }
   const pick = (k) => k.split('.').reduce((o, p) => (o == null ? undefined : o[p]), s);
   const summary = el('section', { class: 'card', id: 'summary', 'aria-labelledby': 'summary-title' },
     el('h2', { id: 'summary-title' }, `Summary${s.caseName ? ` · ${s.caseName}` : ''}`),

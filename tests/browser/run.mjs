@@ -145,12 +145,30 @@ async function main() {
     assert(after === before, `job count changed from ${before} to ${after}`);
   });
 
+  await test('the JSON editor shows schema errors and queues nothing', async () => {
+    const before = (await apiCall(base, alice, '/jobs?limit=100')).body.jobs.length;
+    await page.goto(`${base}/#/jobs`);
+    await page.waitForSelector('#jobs-table');
+    await page.goto(`${base}/#/new`);
+    await page.waitForFunction(() => document.querySelector('#estimate')?.textContent.includes('core-seconds'));
+    await page.getByLabel('full JSON').check();
+    const area = page.getByLabel('Case document (JSON)');
+    const doc = JSON.parse(await area.inputValue());
+    doc.motion.frequency = 'fast';
+    await area.fill(JSON.stringify(doc, null, 2));
+    await page.getByRole('button', { name: 'Submit', exact: true }).click();
+    await page.locator('#json-errors li', { hasText: '/motion/frequency' }).waitFor();
+    await shot(page, '03-new-case-json-error');
+    const after = (await apiCall(base, alice, '/jobs?limit=100')).body.jobs.length;
+    assert(after === before, `job count changed from ${before} to ${after}`);
+  });
+
   await test('submit the smoke preset and see progress reach 100 %', async () => {
     await page.goto(`${base}/#/jobs`);
     await page.waitForSelector('#jobs-table');
     await page.goto(`${base}/#/new`);
     await page.waitForFunction(() => document.querySelector('#estimate')?.textContent.includes('core-seconds'));
-    await shot(page, '03-new-case');
+    await shot(page, '03-new-case-form');
     await page.getByRole('button', { name: 'Submit', exact: true }).click();
     await page.waitForURL(/#\/job\//);
     jobId = page.url().split('#/job/')[1];
@@ -221,12 +239,22 @@ async function main() {
     await page.waitForFunction(() => [...document.querySelectorAll('#gallery canvas')].every((x) => x.dataset.loaded === 'true'));
     const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
     assert(overflow <= 1, `page is ${overflow} px wider than the screen`);
-    await shot(page, '06-job-result-phone');
+    await shot(page, '07-job-result-phone');
     await page.goto(`${base}/#/jobs`);
     await page.waitForSelector(`tr[data-job="${jobId}"]`);
     await shot(page, '07-jobs-phone');
     await page.setViewportSize({ width: 1280, height: 900 });
   });
+
+  await test('cancel button dismisses an unfinished job', async () => {
+    const long = { ...smoke, name: 'long smoke', numerics: { ...smoke.numerics, endTime: 30 } };
+    const job = await apiCall(base, alice, '/jobs', { method: 'POST', body: JSON.stringify(long) });
+    assert(job.status === 201, `job not accepted: ${job.status}`);
+    await page.goto(`${base}/#/job/${job.body.jobID}`);
+    await page.locator('#cancel').click();
+    await page.waitForSelector('#job-status [data-status="dismissed"]', { timeout: 30000 });
+    await shot(page, '06-job-cancelled');
+  }, 40000);
 
   await test('sweep page shows the cases, C_T and η plots and the CSV link', async () => {
     assert(sweep.status === 201, `sweep not accepted: ${sweep.status}`);

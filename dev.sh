@@ -65,6 +65,7 @@ build() {
 cmd_run() {
     setup build,runtime
     build --target mantafsi
+    "$ROOT/web-static/build.sh"
     mkdir -p "$DATA_DIR"
     log "starting the service on http://$HOST:$PORT/ with its data (SQLite, results, token) in $DATA_DIR"
     exec "$BUILD_DIR/server/mantafsi" serve --host "$HOST" --port "$PORT" --data-dir "$DATA_DIR" "$@"

@@ -649,6 +649,11 @@ std::optional<json> readJsonBody(const Request& request,
             problem(400, "invalid-json", "Malformed JSON",
                     "the body is not valid JSON (error at byte " + std::to_string(e.byte) + ")");
         return std::nullopt;
+    } catch (const json::exception&) {
+        // e.g. out_of_range 406, a number beyond the range of a double (found by the fuzzer).
+        failure = problem(400, "invalid-json", "Malformed JSON",
+                          "the body holds a number outside the range of a double");
+        return std::nullopt;
     }
 }
 

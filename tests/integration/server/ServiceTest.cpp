@@ -299,6 +299,7 @@ TEST_F(Service, BadInputGetsProblemDetailsWithoutInternals) {
     EXPECT_EQ(malformed.json()["status"], 400);
     EXPECT_EQ(client_->request("POST", "/jobs", smoke_, {{"Content-Type", "text/plain"}}).status,
               415);
+    EXPECT_EQ(client_->postJson("/jobs", "{\"name\": 1.134e682}").status, 400);
 
     json c = json::parse(smoke_);
     c["motion"]["frequency"] = "fast";

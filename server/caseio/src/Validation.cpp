@@ -336,6 +336,11 @@ ValidationReport validateCaseText(std::string_view text, const ValidationLimits&
     } catch (const json::parse_error& e) {
         report.errors.push_back({"", std::string("malformed JSON: ") + e.what()});
         return report;
+    } catch (const json::exception& e) {
+        // e.g. out_of_range 406: a number literal beyond the range of a double (1e999).
+        report.errors.push_back({"", std::string("malformed JSON: ") + e.what() +
+                                         "; numbers must be finite and within ±1.8e308"});
+        return report;
     }
     return validateCase(doc, limits, normalized);
 }

@@ -88,6 +88,14 @@ TEST(CaseValidation, MalformedJsonIsReportedNotThrown) {
     }
 }
 
+TEST(CaseValidation, NumberBeyondTheRangeOfADoubleIsReportedNotThrown) {
+    // Found by the HTTP fuzzer: nlohmann throws out_of_range, not parse_error, for 1.134e682.
+    const auto report = mantafsi::caseio::validateCaseText("{\"name\": 1.134e682}", ValidationLimits{});
+    ASSERT_EQ(report.errors.size(), 1u);
+    EXPECT_EQ(report.errors[0].pointer, "");
+    EXPECT_NE(report.errors[0].message.find("malformed JSON"), std::string::npos) << report.errors[0].message;
+}
+
 TEST(CaseValidation, NonObjectDocumentIsRejected) {
     const auto report = mantafsi::caseio::validateCaseText("[1, 2, 3]", ValidationLimits{});
     ASSERT_EQ(report.errors.size(), 1u);

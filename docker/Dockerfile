@@ -18,6 +18,7 @@ WORKDIR /src
 COPY . .
 RUN cmake --preset release -DMANTAFSI_BUILD_TESTS=OFF -DMANTAFSI_BUILD_BENCH=OFF \
  && cmake --build --preset release --target mantafsi \
+ && web-static/build.sh \
  && install -D -m 0755 build/release/server/mantafsi /out/usr/local/bin/mantafsi \
  && mkdir -p /out/usr/local/share/mantafsi \
  && if [ -d web-static ]; then cp -r web-static /out/usr/local/share/mantafsi/web-static; fi

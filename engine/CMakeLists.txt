@@ -3,14 +3,17 @@ add_library(mantafsi_engine_types INTERFACE)
 target_include_directories(mantafsi_engine_types INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/types/include)
 
 # One static library per engine module (src/<module>/*.cpp), so a module can be built and
-# tested on its own. None links an HTTP, SQL, JSON or GL library: those headers are not on
-# the engine's include path, so a wrong include fails to compile.
+# tested on its own. None links an HTTP, SQL, JSON or GL library. Those libraries' headers
+# are installed system-wide, so the engine's own sources see forbidden/ first: it shadows
+# them with headers that #error, which makes a wrong include a compile error.
+set(MANTAFSI_ENGINE_FORBIDDEN_DIR ${CMAKE_CURRENT_SOURCE_DIR}/forbidden CACHE INTERNAL "")
 function(mantafsi_engine_module name)
     file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp)
     set(target mantafsi_${name})
     if(sources)
         add_library(${target} STATIC ${sources})
         target_link_libraries(${target} PRIVATE mantafsi_options)
+        target_include_directories(${target} BEFORE PRIVATE ${MANTAFSI_ENGINE_FORBIDDEN_DIR})
         set(scope PUBLIC)
     else()
         add_library(${target} INTERFACE)

@@ -1,6 +1,7 @@
 #include "mantafsi/caseio/Sweep.hpp"
 
 #include "JsonPointer.hpp"
+#include "SchemaLookup.hpp"
 
 namespace mantafsi::caseio {
 
@@ -16,30 +17,10 @@ bool schemaKnows(const std::string& pointer) {
     } catch (const json::exception&) {
         return false;
     }
-    const json* node = &caseSchema();
-    const auto resolve = [](const json* n) {
-        while (n->contains("$ref")) n = &caseSchema()[json::json_pointer((*n)["$ref"].get<std::string>().substr(1))];
-        return n;
-    };
-    node = resolve(node);
-    std::string rest = pointer;
-    std::size_t pos = 1;
-    while (pos <= rest.size() && !rest.empty()) {
-        const std::size_t next = rest.find('/', pos);
-        std::string token = rest.substr(pos, next == std::string::npos ? std::string::npos : next - pos);
-        for (std::size_t k; (k = token.find("~1")) != std::string::npos;) token.replace(k, 2, "/");
-        for (std::size_t k; (k = token.find("~0")) != std::string::npos;) token.replace(k, 2, "~");
-        if (node->contains("properties") && (*node)["properties"].contains(token)) {
-            node = resolve(&(*node)["properties"][token]);
-        } else if (node->contains("items") && !token.empty() && token.find_first_not_of("0123456789") == std::string::npos) {
-            node = resolve(&(*node)["items"]);
-        } else {
-            return false;
-        }
-        if (next == std::string::npos) break;
-        pos = next + 1;
-    }
-    return pointer.size() > 1;
+    if (p.empty()) return false;
+    std::vector<std::string> tokens;
+    for (; !p.empty(); p.pop_back()) tokens.insert(tokens.begin(), p.back());
+    return detail::subschemaAt(tokens, true) != nullptr;
 }
 
 bool setAt(json& doc, const std::string& pointer, const json& value) {

@@ -17,6 +17,7 @@
 #pragma GCC diagnostic pop
 
 #include "JsonPointer.hpp"
+#include "SchemaLookup.hpp"
 #include "SemanticChecks.hpp"
 
 namespace mantafsi::caseio {
@@ -33,7 +34,38 @@ const json& caseSchema() {
     return schema;
 }
 
+namespace detail {
+
+const json& resolve(const json& node) {
+    const json* current = &node;
+    for (int guard = 0; guard < 16 && current->is_object() && current->contains("$ref"); ++guard) {
+        const std::string ref = (*current)["$ref"].get<std::string>();
+        current = &caseSchema()[json::json_pointer(ref.substr(1))];
+    }
+    return *current;
+}
+
+const json* subschemaAt(const std::vector<std::string>& tokens, bool indicesOnly) {
+    const json* node = &resolve(caseSchema());
+    for (const auto& token : tokens) {
+        const bool index = !token.empty() && token.find_first_not_of("0123456789") == std::string::npos;
+        if (node->contains("properties") && (*node)["properties"].contains(token)) {
+            node = &resolve((*node)["properties"][token]);
+        } else if (node->contains("items") && (index || !indicesOnly)) {
+            node = &resolve((*node)["items"]);
+        } else {
+            return nullptr;
+        }
+    }
+    return node;
+}
+
+}  // namespace detail
+
 namespace {
+
+using detail::resolve;
+using detail::subschemaAt;
 
 const valijson::Schema& compiledSchema() {
     // Parsed once; valijson::Schema is neither copyable nor movable, so it lives on the heap.
@@ -67,31 +99,6 @@ int nestingDepth(std::string_view text, int stopAbove) {
         } else if (ch == '}' || ch == ']') --depth;
     }
     return deepest;
-}
-
-/// Follows local "$ref": "#/definitions/<name>" references.
-const json& resolve(const json& node) {
-    const json* current = &node;
-    for (int guard = 0; guard < 16 && current->is_object() && current->contains("$ref"); ++guard) {
-        const std::string ref = (*current)["$ref"].get<std::string>();
-        current = &caseSchema()[json::json_pointer(ref.substr(1))];
-    }
-    return *current;
-}
-
-/// Subschema describing the document location `tokens` (nullptr when the schema says nothing).
-const json* subschemaAt(const std::vector<std::string>& tokens) {
-    const json* node = &resolve(caseSchema());
-    for (const auto& token : tokens) {
-        if (node->contains("properties") && (*node)["properties"].contains(token)) {
-            node = &resolve((*node)["properties"][token]);
-        } else if (node->contains("items")) {
-            node = &resolve((*node)["items"]);
-        } else {
-            return nullptr;
-        }
-    }
-    return node;
 }
 
 std::string formatNumber(const json& v) {

@@ -1,5 +1,5 @@
 mantafsi_test(caseio_tests
-    SOURCES ValidationTest.cpp SchemaTest.cpp CaseParserTest.cpp
+    SOURCES ValidationTest.cpp SchemaTest.cpp CaseParserTest.cpp SweepTest.cpp
     LIBS mantafsi_caseio
     LABELS unit
     TIMEOUT 60)

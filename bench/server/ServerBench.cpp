@@ -58,7 +58,8 @@ struct InProcessService {
         jobs::QueueOptions q;
         q.dataDir = dir;
         q.workers = 0;
-        queue = std::make_unique<jobs::JobQueue>(*store, events, metrics, jobs::Executor(), q);
+        queue = std::make_unique<jobs::JobQueue>(*store, events, metrics, jobs::Executor(),
+                                                 jobs::RenderExecutor(), q);
         http::ApiConfig c;
         c.dataDir = dir;
         c.limits.maxQueuedPerUser = 1 << 30;

@@ -17,6 +17,7 @@ add_library(mantafsi_server STATIC
     ${MANTAFSI_SERVER_ROOT}/http/src/Api.cpp
     ${MANTAFSI_SERVER_ROOT}/http/src/HttpServer.cpp
     ${MANTAFSI_SERVER_ROOT}/http/src/Protocol.cpp
+    ${MANTAFSI_SERVER_ROOT}/http/src/RenderRequest.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/src/Service.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/src/ServiceCli.cpp)
 target_include_directories(mantafsi_server PUBLIC

@@ -15,6 +15,7 @@
 #include "mantafsi/caseio/Sweep.hpp"
 #include "mantafsi/caseio/Validation.hpp"
 #include "mantafsi/http/Protocol.hpp"
+#include "mantafsi/http/RenderRequest.hpp"
 #include "mantafsi/jobs/EventHub.hpp"
 #include "mantafsi/jobs/JobQueue.hpp"
 #include "mantafsi/jobs/Metrics.hpp"
@@ -422,6 +423,7 @@ std::string Api::statusJson(const store::JobRow& row, bool withQueuePosition) {
               {"processID", kProcessId},
               {"type", "process"},
               {"status", row.status},
+              {"caseName", row.caseName},
               {"message", message},
               {"progress", static_cast<int>(std::clamp(progress, 0.0, 100.0))},
               {"created", rfc3339(row.created)},
@@ -901,7 +903,9 @@ Response Api::getResults(const Request&, const store::User& user, const Params& 
               {"summary", summary},
               {"artifacts", files},
               {"links", json::array({linkTo("/jobs/" + row->id + "/results", "self"),
-                                     linkTo("/jobs/" + row->id, "up")})}});
+                                     linkTo("/jobs/" + row->id, "up"),
+                                     linkTo("/jobs/" + row->id + "/renders", "renders", kJson,
+                                            "on-demand renders of the snapshots")})}});
 }
 
 Response Api::getArtifact(const Request& request, const store::User& user, const Params& params) {
@@ -963,6 +967,115 @@ Response Api::getArtifact(const Request& request, const store::User& user, const
     }
     r.file = std::move(file);
     return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// On-demand renders of stored snapshots
+
+json Api::renderDocument(const store::RenderRow& render) {
+    const std::string job = "/jobs/" + render.jobId;
+    const std::string self = job + "/renders/" + render.id;
+    json links = json::array({linkTo(self, "self", kJson, "render status"),
+                              linkTo(job, "up", kJson, "the job")});
+    if (render.status == store::renderStatus::kSuccessful && !render.artifact.empty())
+        links.push_back(linkTo(job + "/results/" + percentEncode(render.artifact), "image",
+                               "image/png", "the picture"));
+    json d = {{"renderID", render.id},
+              {"jobID", render.jobId},
+              {"status", render.status},
+              {"message", render.message},
+              {"snapshot", render.snapshot},
+              {"parameters", json::parse(render.paramsJson, nullptr, false)},
+              {"created", rfc3339(render.created)},
+              {"links", links}};
+    if (render.started) d["started"] = rfc3339(render.started);
+    if (render.finished) d["finished"] = rfc3339(render.finished);
+    if (!render.artifact.empty()) d["artifact"] = render.artifact;
+    return d;
+}
+
+Response Api::postRender(const Request& request, const store::User& user, const Params& params) {
+    const auto row = ownedJob(params.at(0), user);
+    if (!row) return notFoundJob();
+    if (draining()) {
+        Response r = problem(503, "draining", "Service draining",
+                             "the service is shutting down; retry later");
+        r.set("Retry-After", std::to_string(config_.limits.drainRetryAfterSeconds));
+        return r;
+    }
+    if (!store::status::isFinal(row->status)) {
+        return problem(409, "job-not-finished", "Job not finished",
+                       "the job is " + row->status +
+                           "; its snapshots can be rendered once it has finished");
+    }
+    Response failure;
+    const auto doc = request.body.empty() && request.header("content-type").empty()
+                         ? std::optional<json>(json::object())
+                         : readJsonBody(request, config_.limits, failure);
+    if (!doc) return failure;
+    std::vector<RenderRequestError> errors;
+    const auto snapshots = snapshotsOf(store_.artifacts(row->id));
+    const auto normalized = normalizeRenderRequest(*doc, snapshots, errors);
+    if (!normalized) {
+        json list = json::array();
+        for (const auto& e : errors)
+            list.push_back({{"pointer", e.pointer}, {"message", e.message}});
+        const std::size_t n = errors.size();
+        return problem(422, "invalid-render-request", "Invalid render request",
+                       std::to_string(n) + (n == 1 ? " problem" : " problems") +
+                           " in the render request; see errors",
+                       {{"errors", list}});
+    }
+    const auto result =
+        store_.requestRender(row->id, normalized->key, normalized->params.dump(),
+                             normalized->snapshot, config_.limits.maxQueuedRendersPerUser);
+    using Kind = store::RenderInsert::Kind;
+    if (result.kind == Kind::QueueFull) {
+        Response r = problem(429, "render-queue-full", "Too many waiting renders",
+                             "you have " + std::to_string(result.queued) +
+                                 " renders waiting; the limit is " +
+                                 std::to_string(config_.limits.maxQueuedRendersPerUser));
+        r.set("Retry-After", std::to_string(config_.limits.queueFullRetryAfterSeconds));
+        return r;
+    }
+    if (!result.row) return internalError();
+    if (result.kind != Kind::Existing) queue_.wake();
+    // A finished picture with these parameters is the answer itself; anything else is on its way.
+    const bool done = result.row->status == store::renderStatus::kSuccessful;
+    Response r = jsonResponse(done ? 200 : 202, renderDocument(*result.row));
+    r.set("Location", "/jobs/" + row->id + "/renders/" + result.row->id);
+    return r;
+}
+
+Response Api::getRenders(const Request&, const store::User& user, const Params& params) {
+    const auto row = ownedJob(params.at(0), user);
+    if (!row) return notFoundJob();
+    json snapshots = json::array();
+    if (store::status::isFinal(row->status)) {
+        for (const auto& s : snapshotsOf(store_.artifacts(row->id)))
+            snapshots.push_back({{"name", s.name}, {"time", s.time}});
+    }
+    json renders = json::array();
+    for (const auto& r : store_.renders(row->id))
+        renders.push_back(renderDocument(r));
+    const std::string self = "/jobs/" + row->id + "/renders";
+    return jsonResponse(200, {{"jobID", row->id},
+                              {"snapshots", snapshots},
+                              {"renders", renders},
+                              {"links", json::array({linkTo(self, "self"),
+                                                     linkTo("/jobs/" + row->id, "up")})}});
+}
+
+Response Api::getRender(const Request&, const store::User& user, const Params& params) {
+    const auto row = ownedJob(params.at(0), user);
+    if (!row) return notFoundJob();
+    const auto render = params.at(1).size() <= 64 ? store_.render(row->id, params.at(1))
+                                                  : std::nullopt;
+    if (!render) {
+        return problem(404, "no-such-render", "No such render",
+                       "GET /jobs/" + row->id + "/renders lists the renders of this job");
+    }
+    return jsonResponse(200, renderDocument(*render));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1230,7 +1343,7 @@ Response Api::serveStatic(const Request& request, std::string_view rawPath) {
 }
 
 const std::vector<Api::Route>& Api::routeTable() {
-    // One line per route; POST /jobs/{id}/renders (on-demand images) joins here.
+    // One line per route.
     static const std::vector<Api::Route> table = {
         {"GET", {"api"}, &Api::getLanding, false},
         {"GET", {"health"}, &Api::getHealth, false},
@@ -1246,6 +1359,9 @@ const std::vector<Api::Route>& Api::routeTable() {
         {"GET", {"jobs", "{}", "events"}, &Api::getEvents, true},
         {"GET", {"jobs", "{}", "results"}, &Api::getResults, true},
         {"GET", {"jobs", "{}", "results", "{+}"}, &Api::getArtifact, true},
+        {"POST", {"jobs", "{}", "renders"}, &Api::postRender, true},
+        {"GET", {"jobs", "{}", "renders"}, &Api::getRenders, true},
+        {"GET", {"jobs", "{}", "renders", "{}"}, &Api::getRender, true},
         {"POST", {"sweeps"}, &Api::postSweeps, true},
         {"GET", {"sweeps", "{}"}, &Api::getSweep, true},
         {"DELETE", {"sweeps", "{}"}, &Api::deleteSweep, true},

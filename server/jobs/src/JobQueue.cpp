@@ -47,11 +47,13 @@ JobQueue::JobQueue(store::Store& store,
                    EventHub& events,
                    Metrics& metrics,
                    Executor executor,
+                   RenderExecutor renderExecutor,
                    QueueOptions options)
     : store_(store),
       events_(events),
       metrics_(metrics),
       executor_(std::move(executor)),
+      renderExecutor_(std::move(renderExecutor)),
       options_(std::move(options)) {}
 
 JobQueue::~JobQueue() {
@@ -60,6 +62,10 @@ JobQueue::~JobQueue() {
 
 std::string JobQueue::resultsDirName(const std::string& jobId) {
     return "results/" + jobId;
+}
+
+std::string JobQueue::renderArtifactName(const std::string& renderKey) {
+    return "render-" + renderKey.substr(0, 16) + ".png";
 }
 
 void JobQueue::start() {
@@ -127,6 +133,16 @@ void JobQueue::workerLoop() {
             if (stopping_) return;
             seen = wakeups_;
         }
+        std::optional<store::ClaimedRender> render;
+        try {
+            render = store_.claimRender();
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "mantafsi: claiming a render failed: %s\n", e.what());
+        }
+        if (render) {
+            renderOne(*render);
+            continue;
+        }
         std::optional<store::ClaimedJob> claimed;
         try {
             claimed = store_.claimNext(options_.maxRunningPerUser);
@@ -142,6 +158,44 @@ void JobQueue::workerLoop() {
         std::unique_lock lock(mutex_);
         wakeup_.wait_for(lock, std::chrono::duration<double>(options_.idlePollSeconds),
                          [&] { return stopping_ || wakeups_ != seen; });
+    }
+}
+
+void JobQueue::renderOne(const store::ClaimedRender& render) {
+    const auto& row = render.row;
+    const std::string name = renderArtifactName(row.key);
+    const fs::path scratch = options_.dataDir / "work" / ("render-" + row.id + ".png");
+    const std::string relPath = resultsDirName(row.jobId) + "/" + name;
+    std::optional<store::ArtifactRow> image;
+    std::string message;
+    const auto t0 = Clock::now();
+    try {
+        if (render.snapshotRelPath.empty() || !store::isSafeRelativeName(render.snapshotRelPath))
+            throw std::runtime_error("the snapshot " + row.snapshot + " is no longer stored");
+        renderExecutor_(options_.dataDir / render.snapshotRelPath, scratch,
+                        nlohmann::json::parse(row.paramsJson));
+        const auto digest = store::syncAndDigestFile(scratch);
+        if (!digest) throw std::runtime_error("the renderer wrote no image");
+        // The image appears under its final name only complete; the row follows the file.
+        fs::rename(scratch, options_.dataDir / relPath);
+        store::fsyncPath((options_.dataDir / relPath).parent_path());
+        image = store::ArtifactRow{name, "image/png", "render", digest->size, digest->sha256,
+                                   relPath};
+        message = "finished";
+    } catch (const std::exception& e) {
+        message = e.what();
+    }
+    removeTree(scratch);
+    try {
+        store_.finishRender(row.id,
+                            image ? store::renderStatus::kSuccessful : store::renderStatus::kFailed,
+                            message, image);
+        metrics_.recordRender(image.has_value(),
+                              std::chrono::duration<double>(Clock::now() - t0).count());
+    } catch (const std::exception& e) {
+        // The render stays "running"; the next start queues it again.
+        std::fprintf(stderr, "mantafsi: recording render %s failed: %s\n", row.id.c_str(),
+                     e.what());
     }
 }
 

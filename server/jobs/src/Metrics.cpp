@@ -28,6 +28,12 @@ void Metrics::recordJob(const std::string& finalStatus, double seconds) {
                                  std::memory_order_relaxed);
 }
 
+void Metrics::recordRender(bool successful, double seconds) {
+    (successful ? rendersSuccessful_ : rendersFailed_).fetch_add(1, std::memory_order_relaxed);
+    renderMillis_.fetch_add(static_cast<std::uint64_t>(seconds * 1000.0),
+                            std::memory_order_relaxed);
+}
+
 std::string Metrics::prometheusText() const {
     std::ostringstream os;
     os << "# HELP mantafsi_http_responses_total HTTP responses sent, by status code.\n"
@@ -54,6 +60,15 @@ std::string Metrics::prometheusText() const {
        << "mantafsi_job_duration_seconds_sum "
        << static_cast<double>(durationSumMillis_.load()) / 1000.0 << '\n'
        << "mantafsi_job_duration_seconds_count " << durationCount_.load() << '\n';
+    os << "# HELP mantafsi_renders_finished_total On-demand renders that ended, by outcome.\n"
+          "# TYPE mantafsi_renders_finished_total counter\n"
+       << "mantafsi_renders_finished_total{status=\"successful\"} " << rendersSuccessful_.load()
+       << '\n'
+       << "mantafsi_renders_finished_total{status=\"failed\"} " << rendersFailed_.load() << '\n'
+       << "# HELP mantafsi_render_seconds_total Wall time spent on on-demand renders.\n"
+          "# TYPE mantafsi_render_seconds_total counter\n"
+       << "mantafsi_render_seconds_total " << static_cast<double>(renderMillis_.load()) / 1000.0
+       << '\n';
     return os.str();
 }
 

@@ -134,7 +134,10 @@ std::string createToken(const fs::path& dataDir, const std::string& user, bool a
     return store.createToken(user, admin);
 }
 
-int runService(const ServiceConfig& config, jobs::Executor executor, std::ostream& log) {
+int runService(const ServiceConfig& config,
+               jobs::Executor executor,
+               jobs::RenderExecutor renderExecutor,
+               std::ostream& log) {
     fs::create_directories(config.dataDir);
     ::chmod(config.dataDir.c_str(), 0700);
     const fs::path dataDir = fs::canonical(config.dataDir);
@@ -164,7 +167,8 @@ int runService(const ServiceConfig& config, jobs::Executor executor, std::ostrea
 
     jobs::EventHub events;
     jobs::Metrics metrics;
-    jobs::JobQueue queue(store, events, metrics, std::move(executor), q);
+    jobs::JobQueue queue(store, events, metrics, std::move(executor), std::move(renderExecutor),
+                         q);
 
     http::ApiConfig apiConfig;
     apiConfig.limits = config.limits;

@@ -23,7 +23,10 @@ std::string defaultDataDir() {
 
 }  // namespace
 
-void addServiceCommands(CLI::App& app, jobs::Executor executor, int& exitCode) {
+void addServiceCommands(CLI::App& app,
+                        jobs::Executor executor,
+                        jobs::RenderExecutor renderExecutor,
+                        int& exitCode) {
     auto config = std::make_shared<ServiceConfig>();
     config->dataDir = defaultDataDir();
     auto dataDir = std::make_shared<std::string>(config->dataDir.string());
@@ -73,6 +76,11 @@ void addServiceCommands(CLI::App& app, jobs::Executor executor, int& exitCode) {
         ->add_option("--max-queued-per-user", l.maxQueuedPerUser,
                      "Jobs one user may have waiting (429 above)")
         ->capture_default_str();
+    serve
+        ->add_option("--max-queued-renders-per-user", l.maxQueuedRendersPerUser,
+                     "On-demand renders one user may have waiting (429 above)")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
     serve->add_option("--max-running-per-user", config->maxRunningPerUser,
                       "Jobs of one user running at once (0 = workers)");
     serve
@@ -101,11 +109,11 @@ void addServiceCommands(CLI::App& app, jobs::Executor executor, int& exitCode) {
         ->capture_default_str();
     serve->add_option("--max-connections", l.maxConnections, "Open connections at most")
         ->capture_default_str();
-    serve->callback([config, dataDir, staticDir, executor, &exitCode] {
+    serve->callback([config, dataDir, staticDir, executor, renderExecutor, &exitCode] {
         config->dataDir = *dataDir;
         config->staticDir = *staticDir;
         try {
-            exitCode = runService(*config, executor, std::cout);
+            exitCode = runService(*config, executor, renderExecutor, std::cout);
         } catch (const std::exception& e) {
             std::cerr << "mantafsi: " << e.what() << '\n';
             exitCode = kExitIo;

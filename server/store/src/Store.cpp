@@ -90,6 +90,28 @@ constexpr const char* kMigrations[] = {
         created INTEGER NOT NULL,
         PRIMARY KEY (user_id, key)) WITHOUT ROWID;
     )sql",
+    // 2: case names on job rows (job lists show them), on-demand renders of stored snapshots.
+    R"sql(
+    ALTER TABLE jobs ADD COLUMN case_name TEXT NOT NULL DEFAULT '';
+    UPDATE jobs SET case_name = coalesce(json_extract(case_json, '$.name'), '')
+        WHERE json_valid(case_json);
+    CREATE TABLE renders(
+        seq INTEGER PRIMARY KEY AUTOINCREMENT,
+        id TEXT NOT NULL UNIQUE,
+        job_id TEXT NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+        render_key TEXT NOT NULL,
+        params TEXT NOT NULL,
+        snapshot TEXT NOT NULL,
+        status TEXT NOT NULL CHECK (status IN ('accepted', 'running', 'successful', 'failed')),
+        message TEXT NOT NULL DEFAULT '',
+        created INTEGER NOT NULL,
+        started INTEGER NOT NULL DEFAULT 0,
+        finished INTEGER NOT NULL DEFAULT 0,
+        artifact TEXT NOT NULL DEFAULT '',
+        UNIQUE (job_id, render_key));
+    CREATE INDEX renders_status_seq ON renders(status, seq);
+    CREATE INDEX renders_job_seq ON renders(job_id, seq);
+    )sql",
 };
 
 constexpr const char* kJobColumns =
@@ -97,7 +119,7 @@ constexpr const char* kJobColumns =
     "started, "
     "finished, updated, attempt, failure_kind, failure_message, failed_step, incomplete, "
     "cancel_requested, cost, "
-    "summary, sweep_values";
+    "summary, sweep_values, case_name";
 
 }  // namespace
 
@@ -200,6 +222,7 @@ JobRow readJob(const auto& q) {
     r.costCoreSeconds = q.dbl(18);
     r.summaryJson = q.text(19);
     r.sweepValuesJson = q.text(20);
+    r.caseName = q.text(21);
     return r;
 }
 
@@ -409,8 +432,9 @@ InsertResult Store::insertJobs(std::int64_t userId,
             db_,
             prepare(
                 "INSERT INTO jobs(id, user_id, sweep_id, sweep_index, status, message, created, "
-                "updated, cost, case_json, sweep_values) "
-                "VALUES (?, ?, ?, ?, 'accepted', 'queued', ?, ?, ?, ?, ?)"))
+                "updated, cost, case_json, sweep_values, case_name) "
+                "VALUES (?, ?, ?, ?, 'accepted', 'queued', ?, ?, ?, ?, ?, "
+                "coalesce(json_extract(?, '$.name'), ''))"))
             .bind(id)
             .bind(userId)
             .bindNullIfEmpty(sweep ? sweep->id : std::string())
@@ -420,6 +444,7 @@ InsertResult Store::insertJobs(std::int64_t userId,
             .bind(j.costCoreSeconds)
             .bind(j.caseJson)
             .bind(j.sweepValuesJson)
+            .bind(j.caseJson)
             .run();
         result.jobIds.push_back(id);
         ++index;
@@ -532,7 +557,7 @@ std::optional<ClaimedJob> Store::claimNext(long maxRunningPerUser) {
         q.bind(seq);
         if (!q.step()) return std::nullopt;
         c.row = readJob(q);
-        c.caseJson = q.text(21);
+        c.caseJson = q.text(22);
     }
     txn.commit();
     return c;
@@ -687,6 +712,11 @@ std::pair<std::vector<std::string>, std::vector<std::string>> Store::recoverInte
                            "WHERE status = 'running'"))
         .bind(now)
         .run();
+    // A render is quick and has no partial state: an interrupted one simply runs again.
+    Statement(db_, prepare("UPDATE renders SET status = 'accepted', started = 0, "
+                           "message = 're-queued after an interrupted attempt' "
+                           "WHERE status = 'running'"))
+        .run();
     txn.commit();
     // The dismissed-while-running jobs were neither re-queued nor failed.
     std::erase_if(out.first, [this](const std::string& id) {
@@ -780,6 +810,174 @@ std::vector<std::string> Store::deleteSweep(const std::string& id) {
     Statement(db_, prepare("DELETE FROM sweeps WHERE id = ?")).bind(id).run();
     txn.commit();
     return children;
+}
+
+namespace {
+
+constexpr const char* kRenderColumns =
+    "id, job_id, render_key, params, snapshot, status, message, created, started, finished, "
+    "artifact";
+
+RenderRow readRender(const auto& q) {
+    RenderRow r;
+    r.id = q.text(0);
+    r.jobId = q.text(1);
+    r.key = q.text(2);
+    r.paramsJson = q.text(3);
+    r.snapshot = q.text(4);
+    r.status = q.text(5);
+    r.message = q.text(6);
+    r.created = q.i64(7);
+    r.started = q.i64(8);
+    r.finished = q.i64(9);
+    r.artifact = q.text(10);
+    return r;
+}
+
+}  // namespace
+
+RenderInsert Store::requestRender(const std::string& jobId,
+                                  const std::string& key,
+                                  const std::string& paramsJson,
+                                  const std::string& snapshot,
+                                  long maxQueuedPerUser) {
+    static const std::string byKey =
+        std::string("SELECT ") + kRenderColumns + " FROM renders WHERE job_id = ? AND render_key = ?";
+    RenderInsert result;
+    std::lock_guard lock(mutex_);
+    setDurable(true);
+    Txn txn(*this);
+    const auto fetch = [&] {
+        Statement q(db_, prepare(byKey.c_str()));
+        q.bind(jobId).bind(key);
+        return q.step() ? std::optional<RenderRow>(readRender(q)) : std::nullopt;
+    };
+    auto existing = fetch();
+    if (existing && existing->status != renderStatus::kFailed) {
+        result.kind = RenderInsert::Kind::Existing;
+        result.row = std::move(existing);
+        return result;
+    }
+    {
+        Statement q(db_, prepare("SELECT count(*) FROM renders r JOIN jobs j ON j.id = r.job_id "
+                                 "WHERE r.status = 'accepted' AND j.user_id = "
+                                 "(SELECT user_id FROM jobs WHERE id = ?)"));
+        q.bind(jobId);
+        result.queued = q.step() ? static_cast<long>(q.i64(0)) : 0;
+    }
+    if (result.queued >= maxQueuedPerUser) {
+        result.kind = RenderInsert::Kind::QueueFull;
+        return result;
+    }
+    const Micros now = nowMicros();
+    if (existing) {
+        Statement(db_, prepare("UPDATE renders SET status = 'accepted', message = 'queued again', "
+                               "created = ?, started = 0, finished = 0 WHERE id = ?"))
+            .bind(now)
+            .bind(existing->id)
+            .run();
+        result.kind = RenderInsert::Kind::Retried;
+    } else {
+        Statement(db_, prepare("INSERT INTO renders(id, job_id, render_key, params, snapshot, "
+                               "status, message, created) VALUES (?, ?, ?, ?, ?, 'accepted', "
+                               "'queued', ?)"))
+            .bind(newUuid())
+            .bind(jobId)
+            .bind(key)
+            .bind(paramsJson)
+            .bind(snapshot)
+            .bind(now)
+            .run();
+        result.kind = RenderInsert::Kind::Created;
+    }
+    result.row = fetch();
+    txn.commit();
+    return result;
+}
+
+std::optional<RenderRow> Store::render(const std::string& jobId, const std::string& renderId) {
+    static const std::string sql =
+        std::string("SELECT ") + kRenderColumns + " FROM renders WHERE job_id = ? AND id = ?";
+    std::lock_guard lock(mutex_);
+    Statement q(db_, prepare(sql.c_str()));
+    q.bind(jobId).bind(renderId);
+    if (!q.step()) return std::nullopt;
+    return readRender(q);
+}
+
+std::vector<RenderRow> Store::renders(const std::string& jobId) {
+    static const std::string sql =
+        std::string("SELECT ") + kRenderColumns + " FROM renders WHERE job_id = ? ORDER BY seq";
+    std::lock_guard lock(mutex_);
+    Statement q(db_, prepare(sql.c_str()));
+    q.bind(jobId);
+    std::vector<RenderRow> out;
+    while (q.step())
+        out.push_back(readRender(q));
+    return out;
+}
+
+std::optional<ClaimedRender> Store::claimRender() {
+    static const std::string sql =
+        std::string("SELECT ") + kRenderColumns +
+        ", (SELECT a.rel_path FROM artifacts a WHERE a.job_id = r.job_id AND a.name = r.snapshot) "
+        "FROM renders r WHERE r.status = 'accepted' ORDER BY r.seq LIMIT 1";
+    std::lock_guard lock(mutex_);
+    setDurable(true);
+    Txn txn(*this);
+    ClaimedRender c;
+    {
+        Statement q(db_, prepare(sql.c_str()));
+        if (!q.step()) return std::nullopt;
+        c.row = readRender(q);
+        c.snapshotRelPath = q.text(11);
+    }
+    c.row.status = renderStatus::kRunning;
+    c.row.started = nowMicros();
+    Statement(db_, prepare("UPDATE renders SET status = 'running', started = ?, "
+                           "message = 'rendering' WHERE id = ?"))
+        .bind(c.row.started)
+        .bind(c.row.id)
+        .run();
+    txn.commit();
+    return c;
+}
+
+void Store::finishRender(const std::string& renderId,
+                         const std::string& finalStatus,
+                         const std::string& message,
+                         const std::optional<ArtifactRow>& image) {
+    std::lock_guard lock(mutex_);
+    setDurable(true);
+    Txn txn(*this);
+    std::string jobId;
+    {
+        Statement q(db_, prepare("SELECT job_id FROM renders WHERE id = ?"));
+        q.bind(renderId);
+        if (!q.step()) return;  // the job (and its renders) were deleted meanwhile
+        jobId = q.text(0);
+    }
+    if (image) {
+        Statement(db_, prepare("INSERT OR REPLACE INTO artifacts(job_id, name, media_type, role, "
+                               "size, sha256, rel_path) VALUES (?, ?, ?, ?, ?, ?, ?)"))
+            .bind(jobId)
+            .bind(image->name)
+            .bind(image->mediaType)
+            .bind(image->role)
+            .bind(static_cast<std::int64_t>(image->size))
+            .bind(image->sha256)
+            .bind(image->relPath)
+            .run();
+    }
+    Statement(db_, prepare("UPDATE renders SET status = ?, message = ?, finished = ?, "
+                           "artifact = ? WHERE id = ?"))
+        .bind(finalStatus)
+        .bind(message)
+        .bind(nowMicros())
+        .bind(image ? image->name : std::string())
+        .bind(renderId)
+        .run();
+    txn.commit();
 }
 
 std::optional<SweepRow> Store::sweep(const std::string& id) {

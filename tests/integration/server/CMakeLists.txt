@@ -11,10 +11,10 @@ target_include_directories(mantafsi_server_testkit PUBLIC ${CMAKE_CURRENT_SOURCE
 target_link_libraries(mantafsi_server_testkit PUBLIC nlohmann_json::nlohmann_json PRIVATE Boost::headers mantafsi_options)
 
 add_executable(mantafsi_test_server ScriptedSolverMain.cpp)
-target_link_libraries(mantafsi_test_server PRIVATE mantafsi_server CLI11::CLI11 mantafsi_options)
+target_link_libraries(mantafsi_test_server PRIVATE mantafsi_server mantafsi_runner CLI11::CLI11 mantafsi_options)
 
 mantafsi_test(server_protocol_tests
-    SOURCES ProtocolTest.cpp
+    SOURCES ProtocolTest.cpp RenderRequestTest.cpp
     LIBS mantafsi_server
     LABELS unit
     TIMEOUT 30)

@@ -66,6 +66,82 @@ TEST_F(RealSolver, SmokeCaseRunsToSuccessfulWithEveryArtifactDownloadable) {
     EXPECT_TRUE(roles.count("timeseries"));
 }
 
+namespace {
+
+/// Width and height from a PNG's IHDR chunk (0, 0 when it is not a PNG).
+std::pair<int, int> pngSize(const std::string& png) {
+    if (png.size() < 24 || png.compare(1, 3, "PNG") != 0 || png.compare(12, 4, "IHDR") != 0)
+        return {0, 0};
+    const auto be32 = [&](std::size_t at) {
+        int v = 0;
+        for (std::size_t i = 0; i < 4; ++i)
+            v = (v << 8) | static_cast<unsigned char>(png[at + i]);
+        return v;
+    };
+    return {be32(16), be32(20)};
+}
+
+}  // namespace
+
+TEST_F(RealSolver, RendersAStoredSnapshotOnDemandAndCachesTheImage) {
+    const std::string id = client_->postJson("/jobs", smoke_).json()["jobID"];
+    const std::string renders = "/jobs/" + id + "/renders";
+    const json request = {{"view", "top"},
+                          {"layers", {"particles", "q"}},
+                          {"q", 1e-4},
+                          {"width", 320},
+                          {"height", 240}};
+    ASSERT_EQ(waitForFinal(*client_, id, 120s)["status"], "successful");
+
+    const auto listing = client_->get(renders).json();
+    ASSERT_EQ(listing["snapshots"].size(), 1u) << listing.dump();
+    EXPECT_DOUBLE_EQ(listing["snapshots"][0]["time"].get<double>(), 0.6);
+
+    auto r = client_->postJson(renders, json(request).dump());
+    ASSERT_TRUE(r.status == 202 || r.status == 200) << r.body;
+    const std::string location = r.header("location");
+    ASSERT_FALSE(location.empty());
+    json doc = r.json();
+    EXPECT_EQ(doc["parameters"]["time"], 0.6);  // the default: the last snapshot
+    EXPECT_EQ(doc["parameters"]["layers"], json({"particles", "q"}));
+    for (int i = 0; i < 600 && (doc["status"] == "accepted" || doc["status"] == "running"); ++i) {
+        std::this_thread::sleep_for(50ms);
+        doc = client_->get(location).json();
+    }
+    ASSERT_EQ(doc["status"], "successful") << doc.dump();
+    std::string image;
+    for (const auto& l : doc["links"]) {
+        if (l["rel"] == "image") image = l["href"];
+    }
+    ASSERT_FALSE(image.empty()) << doc.dump();
+    const auto png = client_->get(image);
+    ASSERT_EQ(png.status, 200);
+    EXPECT_EQ(png.header("content-type"), "image/png");
+    EXPECT_EQ(pngSize(png.body), std::make_pair(320, 240));
+
+    // The same parameters again: the cached picture at once, no second render.
+    const auto cached = client_->postJson(renders, json(request).dump());
+    EXPECT_EQ(cached.status, 200);
+    EXPECT_EQ(cached.json()["renderID"], doc["renderID"]);
+    EXPECT_EQ(client_->get(renders).json()["renders"].size(), 1u);
+    bool listed = false;
+    const json results = client_->get("/jobs/" + id + "/results").json();
+    for (const auto& a : results["artifacts"])
+        listed |= a["role"] == "render" && a["href"] == image;
+    EXPECT_TRUE(listed) << results.dump();
+
+    // Bad parameters name the member; nothing is queued.
+    const auto bad = client_->postJson(renders, R"({"view":"front","width":9999,"time":0.2})");
+    EXPECT_EQ(bad.status, 422);
+    std::set<std::string> pointers;
+    const json problem = bad.json();
+    for (const auto& e : problem["errors"])
+        pointers.insert(e["pointer"].get<std::string>());
+    EXPECT_EQ(pointers, (std::set<std::string>{"/view", "/width", "/time"})) << bad.body;
+    EXPECT_EQ(client_->get(renders).json()["renders"].size(), 1u);
+    EXPECT_EQ(client_->get(renders + "/nope").status, 404);
+}
+
 TEST_F(RealSolver, SweepOfSixSmokeCasesWithMaxParallelTwo) {
     json sweep = {
         {"base", json::parse(smoke_)},
@@ -96,6 +172,9 @@ TEST_F(RealSolver, CancellingARunningJobStopsItAndKeepsPartialResults) {
     const std::string id = client_->postJson("/jobs", c.dump()).json()["jobID"];
     for (int i = 0; i < 600 && client_->get("/jobs/" + id).json()["progress"] == 0; ++i)
         std::this_thread::sleep_for(50ms);
+    // Its snapshots are not stored yet: nothing to render.
+    const auto early = client_->postJson("/jobs/" + id + "/renders", "{}");
+    EXPECT_EQ(early.status, 409) << early.body;
     EXPECT_EQ(client_->request("DELETE", "/jobs/" + id).json()["status"], "dismissed");
     for (int i = 0; i < 600 && client_->get("/health").json()["running"] != 0; ++i)
         std::this_thread::sleep_for(50ms);

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "mantafsi/runner/RenderImage.hpp"
 #include "mantafsi/service/ServiceCli.hpp"
 
 namespace {
@@ -88,7 +89,7 @@ int main(int argc, char** argv) {
     CLI::App app{"mantafsi service with a scripted solver (integration tests only)"};
     app.require_subcommand(1);
     int rc = 2;
-    mantafsi::service::addServiceCommands(app, scriptedRun, rc);
+    mantafsi::service::addServiceCommands(app, scriptedRun, &mantafsi::runner::renderSnapshotImage, rc);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

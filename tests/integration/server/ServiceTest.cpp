@@ -375,8 +375,11 @@ TEST_F(Service, TokensAreRequiredAndUsersSeeOnlyTheirOwnJobs) {
     EXPECT_EQ(bob.get("/jobs/" + id + "/results").status, 404);
     EXPECT_EQ(bob.get("/jobs/" + id + "/events").status, 404);
     EXPECT_EQ(bob.request("DELETE", "/jobs/" + id).status, 404);
+    EXPECT_EQ(bob.postJson("/jobs/" + id + "/renders", "{}").status, 404);
+    EXPECT_EQ(bob.get("/jobs/" + id + "/renders").status, 404);
     EXPECT_EQ(bob.get("/jobs").json()["jobs"].size(), 0u);
     EXPECT_EQ(alice.get("/jobs").json()["jobs"].size(), 1u);
+    EXPECT_EQ(alice.get("/jobs").json()["jobs"][0]["caseName"], "smoke");
     EXPECT_EQ(client_->get("/jobs/" + id).status, 200);  // admin sees all
     EXPECT_EQ(client_->get("/jobs").json()["jobs"].size(), 1u);
 }

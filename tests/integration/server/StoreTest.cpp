@@ -41,13 +41,40 @@ TEST(Store, CreatesAVersionedSchemaInWalModeAndReopens) {
     const auto db = dir.path() / "m.db";
     {
         store::Store s(db);
-        EXPECT_EQ(s.schemaVersion(), 1);
+        EXPECT_EQ(s.schemaVersion(), 2);
         EXPECT_EQ(s.integrityCheck(), "ok");
     }
     EXPECT_EQ(pragma(db, "PRAGMA journal_mode"), "wal");
-    EXPECT_EQ(pragma(db, "PRAGMA user_version"), "1");
+    EXPECT_EQ(pragma(db, "PRAGMA user_version"), "2");
     store::Store again(db);
-    EXPECT_EQ(again.schemaVersion(), 1);
+    EXPECT_EQ(again.schemaVersion(), 2);
+}
+
+TEST(Store, MigratingAVersionOneDatabaseKeepsItsJobsAndNamesThem) {
+    testkit::TempDir dir;
+    const auto db = dir.path() / "m.db";
+    std::string id;
+    {
+        store::Store s(db);
+        const auto user = s.userForTokenHash(store::sha256Hex(s.createToken("u", false)))->id;
+        id = s.insertJobs(user, {{R"({"name":"legacy-case"})", 1.0, ""}}, nullptr, "", "", 10)
+                 .jobIds.front();
+    }
+    // Turn the file back into what version 1 wrote: no renders table, no case_name column.
+    sqlite3* h = nullptr;
+    sqlite3_open(db.c_str(), &h);
+    ASSERT_EQ(sqlite3_exec(h,
+                           "DROP TABLE renders; ALTER TABLE jobs DROP COLUMN case_name; "
+                           "PRAGMA user_version=1",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK)
+        << sqlite3_errmsg(h);
+    sqlite3_close(h);
+    store::Store s(db);
+    EXPECT_EQ(s.schemaVersion(), 2);
+    EXPECT_EQ(s.job(id)->caseName, "legacy-case");
+    EXPECT_EQ(s.job(id)->status, "accepted");
+    EXPECT_EQ(s.integrityCheck(), "ok");
 }
 
 TEST(Store, RefusesADatabaseFromANewerVersion) {
@@ -183,6 +210,56 @@ TEST(Store, SuccessRecordsTheArtifactsInTheSameTransaction) {
                  std::runtime_error);
     EXPECT_EQ(s.job(id2)->status, "running");
     EXPECT_TRUE(s.artifacts(id2).empty());
+}
+
+TEST(Store, RendersAreCachedByKeyQueuedPerUserAndRecordTheirImage) {
+    testkit::TempDir dir;
+    store::Store s(dir.path() / "m.db");
+    const auto user = s.userForTokenHash(store::sha256Hex(s.createToken("u", false)))->id;
+    const auto id = s.insertJobs(user, oneJob(), nullptr, "", "", 10).jobIds.front();
+    ASSERT_TRUE(s.claimNext(10));
+    const std::string sha(64, 'b');
+    s.finishJob(id, "successful", "finished", "", "", -1, false, "{}",
+                {{"snapshot-t0.600.mfsnap", "application/octet-stream", "snapshot", 10, sha,
+                  "results/" + id + "/snapshot-t0.600.mfsnap"}});
+    using Kind = store::RenderInsert::Kind;
+    const auto first = s.requestRender(id, "k1", R"({"view":"iso"})", "snapshot-t0.600.mfsnap", 2);
+    ASSERT_EQ(first.kind, Kind::Created);
+    EXPECT_EQ(first.row->status, "accepted");
+    const auto again = s.requestRender(id, "k1", R"({"view":"iso"})", "snapshot-t0.600.mfsnap", 2);
+    EXPECT_EQ(again.kind, Kind::Existing);
+    EXPECT_EQ(again.row->id, first.row->id);
+    ASSERT_EQ(s.requestRender(id, "k2", "{}", "snapshot-t0.600.mfsnap", 2).kind, Kind::Created);
+    EXPECT_EQ(s.requestRender(id, "k3", "{}", "snapshot-t0.600.mfsnap", 2).kind, Kind::QueueFull);
+
+    const auto claimed = s.claimRender();
+    ASSERT_TRUE(claimed);
+    EXPECT_EQ(claimed->row.id, first.row->id);  // oldest first
+    EXPECT_EQ(claimed->snapshotRelPath, "results/" + id + "/snapshot-t0.600.mfsnap");
+    EXPECT_EQ(s.render(id, first.row->id)->status, "running");
+    // An interrupted render goes back to the queue at the next start.
+    s.recoverInterrupted(3);
+    EXPECT_EQ(s.render(id, first.row->id)->status, "accepted");
+    ASSERT_EQ(s.claimRender()->row.id, first.row->id);
+    s.finishRender(first.row->id, "successful", "finished",
+                   store::ArtifactRow{"render-k1.png", "image/png", "render", 5, sha,
+                                      "results/" + id + "/render-k1.png"});
+    EXPECT_EQ(s.render(id, first.row->id)->artifact, "render-k1.png");
+    ASSERT_TRUE(s.artifact(id, "render-k1.png"));
+    EXPECT_EQ(s.artifact(id, "render-k1.png")->role, "render");
+
+    // A failed render is queued again when asked for again; a successful one is not.
+    const auto second = s.claimRender();
+    ASSERT_TRUE(second);
+    s.finishRender(second->row.id, "failed", "no Q field", std::nullopt);
+    EXPECT_EQ(s.requestRender(id, "k2", "{}", "snapshot-t0.600.mfsnap", 2).kind, Kind::Retried);
+    EXPECT_EQ(s.render(id, second->row.id)->status, "accepted");
+    EXPECT_EQ(s.renders(id).size(), 2u);
+
+    // Deleting the job (retention) removes its renders.
+    s.deleteJob(id);
+    EXPECT_FALSE(s.render(id, first.row->id));
+    EXPECT_FALSE(s.claimRender());
 }
 
 TEST(Store, DismissingAQueuedJobIsFinalAndRepeatable) {

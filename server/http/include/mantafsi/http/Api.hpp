@@ -120,6 +120,9 @@ class Api {
     Response getSweep(const Request&, const store::User&, const Params&);
     Response getSweepCsv(const Request&, const store::User&, const Params&);
     Response deleteSweep(const Request&, const store::User&, const Params&);
+    Response postRender(const Request&, const store::User&, const Params&);
+    Response getRenders(const Request&, const store::User&, const Params&);
+    Response getRender(const Request&, const store::User&, const Params&);
     Response getCaseSchema(const Request&, const store::User&, const Params&);
     Response getPresets(const Request&, const store::User&, const Params&);
     Response getPreset(const Request&, const store::User&, const Params&);
@@ -129,6 +132,7 @@ class Api {
                         const nlohmann::json& document,
                         const std::string& pointerPrefix);
     Response sweepDocument(const std::string& sweepId, int status);
+    nlohmann::json renderDocument(const store::RenderRow& render);
 
     ApiConfig config_;
     store::Store& store_;

@@ -14,6 +14,7 @@ struct HttpLimits {
     double writeTimeoutSeconds = 60.0;    ///< Writing one response, s.
     double sseHeartbeatSeconds = 15.0;    ///< Comment line on idle event streams, s.
     long maxQueuedPerUser = 1000;         ///< Accepted (not yet started) jobs per user → 429.
+    long maxQueuedRendersPerUser = 20;    ///< Waiting on-demand renders per user → 429.
     int queueFullRetryAfterSeconds = 30;  ///< Retry-After on 429, s.
     int drainRetryAfterSeconds = 30;      ///< Retry-After on 503 while draining, s.
     long maxSweepCases = 1000;            ///< Cases one sweep may expand to → 422.

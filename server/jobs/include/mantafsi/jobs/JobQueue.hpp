@@ -16,7 +16,8 @@
 
 namespace mantafsi::store {
 class Store;
-}
+struct ClaimedRender;
+}  // namespace mantafsi::store
 
 namespace mantafsi::jobs {
 
@@ -30,6 +31,14 @@ using Executor = std::function<runner::Outcome(const nlohmann::json& normalizedC
                                                const runner::Options& options,
                                                const runner::ProgressCallback& progress,
                                                const std::atomic<bool>& cancel)>;
+
+/// What draws one stored snapshot for POST /jobs/{id}/renders: runner::renderSnapshotImage in
+/// production. Gets the snapshot file, the PNG to write and the normalised render parameters
+/// (view, layers, q, width, height); throws std::exception with a message for the user (no
+/// paths) when the picture cannot be made.
+using RenderExecutor = std::function<void(const std::filesystem::path& snapshotFile,
+                                          const std::filesystem::path& pngFile,
+                                          const nlohmann::json& params)>;
 
 /// Settings of the worker pool.
 struct QueueOptions {
@@ -51,7 +60,9 @@ struct LiveProgress {
 };
 
 /// N worker threads that claim accepted jobs from the store, run them with the executor, and
-/// record the outcome and artifacts. Network threads never run solver work: they insert rows
+/// record the outcome and artifacts. Between jobs a worker first takes queued on-demand renders
+/// (seconds each, so a picture never waits behind a long queue of cases, only behind the cases
+/// already running); a render's image becomes an artifact of its job. Network threads never run solver work: they insert rows
 /// and call wake().
 ///
 /// Each run writes into DATA/work/<job>-<attempt>/; when it ends every reported artifact is
@@ -65,6 +76,7 @@ class JobQueue {
              EventHub& events,
              Metrics& metrics,
              Executor executor,
+             RenderExecutor renderExecutor,
              QueueOptions options);
     ~JobQueue();
     JobQueue(const JobQueue&) = delete;
@@ -87,6 +99,8 @@ class JobQueue {
 
     /// Directory with a job's finished results, relative to the data directory.
     static std::string resultsDirName(const std::string& jobId);
+    /// Artifact name of the image of the render with this cache key.
+    static std::string renderArtifactName(const std::string& renderKey);
 
   private:
     enum class StopReason : int { None = 0, User = 1, WallTime = 2, Shutdown = 3 };
@@ -98,11 +112,13 @@ class JobQueue {
 
     void workerLoop();
     void runOne(const std::string& jobId, int attempt, const std::string& caseJson);
+    void renderOne(const store::ClaimedRender& render);
 
     store::Store& store_;
     EventHub& events_;
     Metrics& metrics_;
     Executor executor_;
+    RenderExecutor renderExecutor_;
     QueueOptions options_;
 
     mutable std::mutex mutex_;

@@ -18,6 +18,8 @@ class Metrics {
     void countResponse(int status);
     /// Records a finished run: its final status and wall time, s.
     void recordJob(const std::string& finalStatus, double seconds);
+    /// Records a finished on-demand render and its wall time, s.
+    void recordRender(bool successful, double seconds);
 
     /// Prometheus text-format lines for the counters (without the gauges read from the store).
     std::string prometheusText() const;
@@ -29,6 +31,8 @@ class Metrics {
     std::atomic<std::uint64_t> durationCount_{0};
     std::atomic<std::uint64_t> durationSumMillis_{0};
     std::atomic<std::uint64_t> successful_{0}, failed_{0}, dismissed_{0};
+    std::atomic<std::uint64_t> rendersSuccessful_{0}, rendersFailed_{0};
+    std::atomic<std::uint64_t> renderMillis_{0};
 };
 
 }  // namespace mantafsi::jobs

@@ -34,8 +34,12 @@ std::filesystem::path defaultStaticDir();
 
 /// Runs the service until SIGINT/SIGTERM, then drains: new jobs get 503, running jobs stop at
 /// their next step and go back to the queue, connections close, the database closes cleanly.
-/// Progress lines go to `log`; returns the process exit code (0 after a clean drain).
-int runService(const ServiceConfig& config, jobs::Executor executor, std::ostream& log);
+/// `executor` runs each job, `renderExecutor` each on-demand render. Progress lines go to `log`;
+/// returns the process exit code (0 after a clean drain).
+int runService(const ServiceConfig& config,
+               jobs::Executor executor,
+               jobs::RenderExecutor renderExecutor,
+               std::ostream& log);
 
 /// Creates a token for `user` in the data directory's database (creating both if needed).
 std::string createToken(const std::filesystem::path& dataDir, const std::string& user, bool admin);

@@ -59,6 +59,7 @@ struct JobRow {
     double costCoreSeconds = 0.0;  ///< The admission estimate.
     std::string summaryJson;       ///< summary.json of the run, or empty.
     std::string sweepValuesJson;   ///< {pointer: value} of this sweep member, or empty.
+    std::string caseName;          ///< The case document's "name".
 };
 
 /// One stored result file.
@@ -100,6 +101,41 @@ struct InsertResult {
 struct ClaimedJob {
     JobRow row;
     std::string caseJson;
+};
+
+/// States of an on-demand render.
+namespace renderStatus {
+inline constexpr const char* kAccepted = "accepted";
+inline constexpr const char* kRunning = "running";
+inline constexpr const char* kSuccessful = "successful";
+inline constexpr const char* kFailed = "failed";
+}  // namespace renderStatus
+
+/// One on-demand render of a stored snapshot (POST /jobs/{id}/renders).
+struct RenderRow {
+    std::string id;          ///< Public id (UUID).
+    std::string jobId;       ///< The job whose snapshot is drawn.
+    std::string key;         ///< Cache key: equal parameters and snapshot give the same key.
+    std::string paramsJson;  ///< Normalised parameters (view, layers, q, width, height, time).
+    std::string snapshot;    ///< Name of the snapshot artifact drawn.
+    std::string status;      ///< One of renderStatus::k*.
+    std::string message;     ///< Failure reason, or a state detail.
+    Micros created = 0, started = 0, finished = 0;  ///< 0 when not yet.
+    std::string artifact;                           ///< Name of the image artifact once made.
+};
+
+/// Outcome of asking for a render.
+struct RenderInsert {
+    enum class Kind { Created, Existing, Retried, QueueFull };
+    Kind kind = Kind::Created;
+    std::optional<RenderRow> row;  ///< The new or cached render (empty when QueueFull).
+    long queued = 0;               ///< Renders of the user waiting before this one (QueueFull).
+};
+
+/// A render claimed by a worker, with where its snapshot is stored.
+struct ClaimedRender {
+    RenderRow row;
+    std::string snapshotRelPath;  ///< Below the data directory (from the artifact row).
 };
 
 /// Counts of jobs by status (for metrics and sweeps).
@@ -199,6 +235,28 @@ class Store {
     void deleteJob(const std::string& id);
     /// Deletes a sweep with its children and their artifact rows; returns the child ids.
     std::vector<std::string> deleteSweep(const std::string& id);
+
+    // --- on-demand renders ----------------------------------------------------------------
+    /// Asks for a render of a job's snapshot. A render with the same key is returned as it is
+    /// (Existing) — or, when it had failed, queued again (Retried); a new one is queued unless
+    /// the user (the job's owner) already has `maxQueuedPerUser` renders waiting.
+    RenderInsert requestRender(const std::string& jobId,
+                               const std::string& key,
+                               const std::string& paramsJson,
+                               const std::string& snapshot,
+                               long maxQueuedPerUser);
+    /// One render of a job.
+    std::optional<RenderRow> render(const std::string& jobId, const std::string& renderId);
+    /// A job's renders, oldest first.
+    std::vector<RenderRow> renders(const std::string& jobId);
+    /// Claims the oldest accepted render: status running.
+    std::optional<ClaimedRender> claimRender();
+    /// Records the end of a render: successful with its image artifact (inserted in the same
+    /// transaction), or failed with a reason.
+    void finishRender(const std::string& renderId,
+                      const std::string& finalStatus,
+                      const std::string& message,
+                      const std::optional<ArtifactRow>& image);
 
     // --- sweeps -------------------------------------------------------------------------
     /// The sweep, if it exists.

@@ -113,7 +113,7 @@ async function jobsPage(signal) {
   const table = el('table', { class: 'jobs', id: 'jobs-table' },
     el('caption', { class: 'sr-only' }, 'Your jobs, newest first'),
     el('thead', {}, el('tr', {},
-      ...['Job', 'Sweep', 'Status', 'Progress', 'Queue', 'Duration', 'Created', ''].map((h) =>
+      ...['Case', 'Job', 'Sweep', 'Status', 'Progress', 'Queue', 'Duration', 'Created', ''].map((h) =>
         el('th', { scope: 'col', class: h === 'Sweep' || h === 'Created' ? 'wide-only' : undefined }, h)))),
     tbody);
   const sweepsBox = el('section', { id: 'sweeps', 'aria-labelledby': 'sweeps-title', hidden: true },
@@ -138,7 +138,8 @@ async function jobsPage(signal) {
       ? fmtDuration((Date.parse(job.finished || job.updated || job.started) - Date.parse(job.started)) / 1000)
       : '';
     const cells = [
-      el('td', {}, el('a', { href: `#/job/${id}` }, id.slice(0, 8))),
+      el('td', { class: 'case-name' }, el('a', { href: `#/job/${id}` }, job.caseName || '(unnamed)')),
+      el('td', {}, el('a', { href: `#/job/${id}`, 'aria-label': `Job ${id.slice(0, 8)}` }, id.slice(0, 8))),
       el('td', { class: 'wide-only' }, job.sweepID ? el('a', { href: `#/sweep/${job.sweepID}` }, job.sweepID.slice(0, 8)) : ''),
       el('td', {}, statusBadge(job.status)),
       el('td', {}, progressBar(job.progress, `Progress of job ${id.slice(0, 8)}`)),
@@ -465,6 +466,10 @@ async function jobPage(signal, id) {
   }
 
   const job = await api.get(`/jobs/${id}`, { signal });
+  if (job.caseName) {
+    head.firstChild.textContent = `${job.caseName} · job ${id.slice(0, 8)}`;
+    document.title = `${job.caseName} · job ${id.slice(0, 8)} · mantafsi`;
+  }
   renderStatus(job);
   if (!FINAL.includes(job.status)) await api.followEvents(id, renderStatus, signal);
 }
@@ -539,25 +544,16 @@ async function showResults(signal, id, box) {
     }
   }
 
-  const images = artifacts.filter((a) => a.role === 'image' || (a.type === 'image/png'));
-  if (images.length) {
+  const images = artifacts.filter((a) => a.role === 'image' || a.role === 'render' || a.type === 'image/png');
+  const renders = await api.get(`/jobs/${id}/renders`, { signal }).catch(() => ({ snapshots: [] }));
+  if (images.length || (renders.snapshots || []).length) {
     const gallery = el('section', { class: 'card', id: 'gallery', 'aria-labelledby': 'gallery-title' },
       el('h2', { id: 'gallery-title' }, 'Snapshots'));
     const grid = el('div', { class: 'gallery' });
     gallery.append(grid);
     box.append(gallery);
-    for (const a of images) {
-      // The server's CSP (default-src 'self') refuses blob: images, and <img> cannot send the
-      // bearer token: the picture is fetched with the token and drawn onto a canvas.
-      const canvas = el('canvas', { role: 'img', 'aria-label': a.name, 'data-name': a.name, width: 0, height: 0 });
-      grid.append(el('figure', { class: 'shot' }, canvas, el('figcaption', {}, a.name)));
-      api.blob(a.href).then((b) => createImageBitmap(b)).then((bmp) => {
-        canvas.width = bmp.width;
-        canvas.height = bmp.height;
-        canvas.getContext('2d').drawImage(bmp, 0, 0);
-        canvas.dataset.loaded = 'true';
-      }).catch((e) => { canvas.replaceWith(el('p', { class: 'error' }, `${a.name}: ${e.message}`)); });
-    }
+    for (const a of images) grid.append(shotFigure(a.name, a.href));
+    if ((renders.snapshots || []).length) gallery.append(renderForm(id, renders.snapshots, grid));
   }
 
   const files = el('section', { class: 'card', id: 'artifacts', 'aria-labelledby': 'artifacts-title' },
@@ -568,6 +564,124 @@ async function showResults(signal, id, box) {
       return el('li', {}, link, el('span', { class: 'hint' }, ` ${a.type}, ${fmtBytes(a.size)}`));
     })));
   box.append(files);
+}
+
+// A picture from the job's results. The server's CSP (default-src 'self') refuses blob: images,
+// and <img> cannot send the bearer token: the picture is fetched with the token and drawn onto
+// a canvas.
+function shotFigure(name, href, caption = name) {
+  const canvas = el('canvas', { role: 'img', 'aria-label': caption, 'data-name': name, width: 0, height: 0 });
+  const fig = el('figure', { class: 'shot' }, canvas, el('figcaption', {}, caption));
+  api.blob(href).then((b) => createImageBitmap(b)).then((bmp) => {
+    canvas.width = bmp.width;
+    canvas.height = bmp.height;
+    canvas.getContext('2d').drawImage(bmp, 0, 0);
+    canvas.dataset.loaded = 'true';
+  }).catch((e) => { canvas.replaceWith(el('p', { class: 'error' }, `${name}: ${e.message}`)); });
+  return fig;
+}
+
+const RENDER_LAYERS = [['surface', 'Body surface'], ['particles', 'Wake particles'], ['q', 'Q-criterion isosurface'], ['slice', 'Vorticity slice']];
+
+// The on-demand render form: POST /jobs/{id}/renders, then follow the render until its picture
+// is made; a picture already made with the same parameters comes back at once.
+function renderForm(id, snapshots, grid) {
+  const form = el('form', { id: 'render-form', class: 'render-form', novalidate: true, 'aria-labelledby': 'render-title' },
+    el('h3', { id: 'render-title' }, 'Render a snapshot'));
+  const errorFor = {};
+  const field = (pointer, label, input) => {
+    input.id = `render-${pointer.slice(1)}`;
+    input.dataset.pointer = pointer;
+    errorFor[pointer] = el('p', { class: 'field-error', id: `${input.id}-error`, role: 'alert' });
+    input.setAttribute('aria-describedby', errorFor[pointer].id);
+    return el('div', { class: 'field' }, el('label', { for: input.id }, label), input, errorFor[pointer]);
+  };
+  const time = el('select', {}, ...snapshots.map((s) => el('option', { value: String(s.time) }, `t = ${fmtNum(s.time, 4)} s`)));
+  time.value = String(snapshots[snapshots.length - 1].time);
+  const viewSel = el('select', {}, ...['iso', 'side', 'top', 'back'].map((v) => el('option', { value: v }, v)));
+  const q = el('input', { type: 'number', step: 'any', min: '0', value: '1' });
+  const width = el('input', { type: 'number', step: '1', min: '64', max: '2048', value: '1024' });
+  const height = el('input', { type: 'number', step: '1', min: '64', max: '2048', value: '768' });
+  const layerBoxes = RENDER_LAYERS.map(([name, label]) => {
+    const box = el('input', { type: 'checkbox', id: `render-layer-${name}`, value: name, checked: name === 'surface' || name === 'particles' });
+    return el('label', { for: box.id }, box, ` ${label}`);
+  });
+  errorFor['/layers'] = el('p', { class: 'field-error', id: 'render-layers-error', role: 'alert' });
+  const layers = el('fieldset', { class: 'mode', id: 'render-layers', 'aria-describedby': 'render-layers-error' },
+    el('legend', {}, 'Layers'), ...layerBoxes, errorFor['/layers']);
+  const otherErrors = el('ul', { class: 'errors', id: 'render-errors', role: 'alert' });
+  const state = el('p', { class: 'hint', id: 'render-state', role: 'status' });
+  const submit = el('button', { type: 'submit', id: 'render-submit' }, 'Render');
+  form.append(el('div', { class: 'fields' },
+    field('/time', 'Snapshot', time), field('/view', 'View', viewSel), field('/q', 'Q isovalue (1/s²)', q),
+    field('/width', 'Width (px)', width), field('/height', 'Height (px)', height)),
+  layers, otherErrors, el('div', { class: 'row' }, submit, state));
+
+  form.addEventListener('submit', async (ev) => {
+    ev.preventDefault();
+    for (const p of Object.values(errorFor)) p.textContent = '';
+    for (const i of form.querySelectorAll('[aria-invalid]')) i.removeAttribute('aria-invalid');
+    clear(otherErrors);
+    // Bounds the browser can check are checked here (the server checks everything again), so an
+    // out-of-range size never becomes a failed request.
+    let local = false;
+    for (const input of [q, width, height]) {
+      if (input.checkValidity() && input.value.trim() !== '') continue;
+      const range = input.max ? `a whole number from ${input.min} to ${input.max}` : `a number above ${input.min}`;
+      errorFor[input.dataset.pointer].textContent = `found "${input.value}"; expected ${range}`;
+      input.setAttribute('aria-invalid', 'true');
+      local = true;
+    }
+    if (local) return;
+    const body = {
+      time: Number(time.value), view: viewSel.value, q: Number(q.value), width: Number(width.value), height: Number(height.value),
+      layers: layerBoxes.map((l) => l.querySelector('input')).filter((b) => b.checked).map((b) => b.value),
+    };
+    submit.disabled = true;
+    state.textContent = 'Queued…';
+    try {
+      let doc = await api.post(`/jobs/${id}/renders`, body);
+      const self = (doc.links || []).find((l) => l.rel === 'self').href;
+      while (doc.status === 'accepted' || doc.status === 'running') {
+        state.textContent = doc.status === 'running' ? 'Rendering…' : 'Queued…';
+        await new Promise((r) => setTimeout(r, 400));
+        doc = await api.get(self);
+      }
+      if (doc.status !== 'successful') {
+        state.textContent = '';
+        otherErrors.append(el('li', {}, `The render failed: ${doc.message}`));
+        return;
+      }
+      const image = doc.links.find((l) => l.rel === 'image');
+      const p = doc.parameters;
+      const caption = `${p.layers.join(' + ')}, ${p.view}, t = ${fmtNum(p.time, 4)} s${p.layers.includes('q') ? `, Q = ${fmtNum(p.q, 3)}` : ''}`;
+      const old = grid.querySelector(`canvas[data-name="${doc.artifact}"]`);
+      const fig = shotFigure(doc.artifact, image.href, caption);
+      fig.dataset.render = doc.renderID;
+      if (old) old.closest('figure').replaceWith(fig); else grid.prepend(fig);
+      state.textContent = `Done: ${caption}`;
+    } catch (e) {
+      state.textContent = '';
+      if (e.status === 422 && e.problem && e.problem.errors) {
+        for (const err of e.problem.errors) {
+          const top = `/${(err.pointer || '').split('/')[1] || ''}`;
+          const target = errorFor[top];
+          if (target) {
+            target.textContent = err.message;
+            const input = form.querySelector(`[data-pointer="${top}"]`);
+            if (input) input.setAttribute('aria-invalid', 'true');
+          } else {
+            otherErrors.append(el('li', {}, err.pointer ? `${err.pointer}: ${err.message}` : err.message));
+          }
+        }
+      } else {
+        otherErrors.append(el('li', {}, e.message));
+      }
+    } finally {
+      submit.disabled = false;
+    }
+  });
+  return form;
 }
 
 function fmtBytes(n) {

@@ -221,12 +221,44 @@ async function main() {
     assert(JSON.parse(readFileSync(file, 'utf8')).status === 'successful', 'downloaded summary is wrong');
   });
 
+  await test('the render form shows a field error and queues nothing', async () => {
+    assert(jobId, 'no job was submitted');
+    await page.waitForSelector('#render-form');
+    const before = (await apiCall(base, alice, `/jobs/${jobId}/renders`)).body.renders.length;
+    await page.getByLabel('Width (px)').fill('10');
+    await page.locator('#render-submit').click();
+    const err = page.locator('#render-width-error');
+    await err.waitFor({ state: 'visible' });
+    assert(/from 64 to 2048/.test(await err.textContent()), `unexpected message: ${await err.textContent()}`);
+    assert(await page.getByLabel('Width (px)').getAttribute('aria-invalid') === 'true', 'width not marked invalid');
+    const after = (await apiCall(base, alice, `/jobs/${jobId}/renders`)).body.renders.length;
+    assert(after === before, `renders changed from ${before} to ${after}`);
+  });
+
+  await test('the render form draws a stored snapshot on demand', async () => {
+    assert(jobId, 'no job was submitted');
+    await page.getByLabel('View', { exact: true }).selectOption('side');
+    await page.getByLabel('Q-criterion isosurface').check();
+    await page.getByLabel('Q isovalue (1/s²)').fill('0.0001');
+    await page.getByLabel('Width (px)').fill('400');
+    await page.getByLabel('Height (px)').fill('300');
+    await page.locator('#render-submit').click();
+    await page.waitForSelector('#gallery figure[data-render] canvas[data-loaded="true"]', { timeout: 30000 });
+    const size = await page.$eval('#gallery figure[data-render] canvas', (c) => [c.width, c.height]);
+    assert(size[0] === 400 && size[1] === 300, `render is ${size.join(' x ')}`);
+    assert(/Done/.test(await page.locator('#render-state').textContent()), 'no done message');
+    const renders = (await apiCall(base, alice, `/jobs/${jobId}/renders`)).body.renders;
+    assert(renders.length === 1 && renders[0].status === 'successful', `renders: ${JSON.stringify(renders)}`);
+    await shot(page, '04-job-render');
+  }, 40000);
+
   await test('jobs page lists the job with its progress', async () => {
     assert(jobId, 'no job was submitted');
     await page.goto(`${base}/#/jobs`);
     const row = page.locator(`tr[data-job="${jobId}"]`);
     await row.waitFor();
     assert((await row.locator('.pct').textContent()).trim() === '100 %', 'job row not at 100 %');
+    assert((await row.locator('.case-name').textContent()).trim() === 'smoke', 'job row does not show the case name');
     assert(await page.locator('#jobs-table tbody tr').count() >= 5, 'sweep cases missing from the list');
     await shot(page, '05-jobs');
   });

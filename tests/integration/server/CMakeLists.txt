@@ -1,6 +1,7 @@
 # Service integration tests: the real server in a child process on 127.0.0.1:0 with a real
 # SQLite database in a temporary directory. mantafsi_test_server runs the service with a
-# scripted solver (fast, deterministic); RunnerServiceTest uses `mantafsi serve` itself.
+# scripted solver (fast, deterministic timing); RunnerServiceTest and the real-solver crash
+# test use `mantafsi serve` itself.
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
@@ -38,8 +39,9 @@ mantafsi_test(server_crash_tests
     LIBS mantafsi_server mantafsi_server_testkit SQLite::SQLite3
     LABELS integration
     TIMEOUT 120)
-target_compile_definitions(server_crash_tests PRIVATE MANTAFSI_TEST_SERVER="$<TARGET_FILE:mantafsi_test_server>")
-add_dependencies(server_crash_tests mantafsi_test_server)
+target_compile_definitions(server_crash_tests PRIVATE MANTAFSI_TEST_SERVER="$<TARGET_FILE:mantafsi_test_server>"
+                           MANTAFSI_BINARY="$<TARGET_FILE:mantafsi>")
+add_dependencies(server_crash_tests mantafsi_test_server mantafsi)
 
 mantafsi_test(server_runner_tests
     SOURCES RunnerServiceTest.cpp

@@ -92,3 +92,91 @@ TEST(CrashRecovery, KillNineWhileJobsRunLosesNothingAndDuplicatesNothing) {
         ++resultDirs;
     EXPECT_EQ(resultDirs, ids.size());
 }
+
+// The same with the shipped solver (`mantafsi serve`, runner::runCase on the smoke case): the
+// crash lands inside real time loops, and after the restart every job is computed again from
+// the start and ends successful with all its files — snapshots, images and VTK included. An
+// on-demand render interrupted by a second crash is queued again and finishes.
+TEST(CrashRecovery, KillNineDuringRealSolverRunsAndRendersLosesNothing) {
+    TempDir dir;
+    const auto data = dir.path() / "data";
+    const std::vector<std::string> args = {"--workers", "2", "--solver-threads", "1",
+                                           "--max-attempts", "10"};
+    std::vector<std::string> ids;
+    std::string token;
+    {
+        ServerProcess server(MANTAFSI_BINARY, data, args);
+        token = server.adminToken();
+        Client client(server.port(), token);
+        json c = json::parse(presetText(client, "smoke"));
+        for (int i = 0; i < 3; ++i) {
+            c["motion"]["frequency"] = 0.4 + 0.1 * i;
+            const auto r = client.postJson("/jobs", c.dump());
+            ASSERT_EQ(r.status, 201);
+            ids.push_back(r.json()["jobID"]);
+        }
+        // Kill it inside a time loop: a running job with some steps done.
+        bool inLoop = false;
+        for (int i = 0; i < 1000 && !inLoop; ++i) {
+            for (const auto& id : ids) {
+                const auto s = client.get("/jobs/" + id).json();
+                inLoop |= s["status"] == "running" && s["progress"].get<int>() > 0;
+            }
+            if (!inLoop) std::this_thread::sleep_for(5ms);
+        }
+        EXPECT_TRUE(inLoop);
+        server.kill9();
+    }
+    std::string renderId;
+    {
+        ServerProcess server(MANTAFSI_BINARY, data, args);
+        EXPECT_EQ(server.adminToken(), token);
+        Client client(server.port(), token);
+        const auto first = waitForFinal(client, ids.front(), 120s);
+        ASSERT_EQ(first["status"], "successful") << first.dump();
+        const auto r = client.postJson("/jobs/" + ids.front() + "/renders",
+                                       R"({"layers":["surface","particles","q"],"q":1e-4})");
+        ASSERT_EQ(r.status, 202) << r.body;
+        renderId = r.json()["renderID"];
+        server.kill9();
+    }
+    ServerProcess server(MANTAFSI_BINARY, data, args);
+    Client client(server.port(), token);
+    std::set<std::string> listed;
+    const auto list = client.get("/jobs?limit=100").json();
+    for (const auto& j : list["jobs"])
+        listed.insert(j["jobID"].get<std::string>());
+    EXPECT_EQ(listed, std::set<std::string>(ids.begin(), ids.end())) << server.output();
+    for (const auto& id : ids) {
+        const auto s = waitForFinal(client, id, 120s);
+        ASSERT_EQ(s["status"], "successful") << s.dump();
+        EXPECT_FALSE(s["incomplete"].get<bool>());
+        const auto results = client.get("/jobs/" + id + "/results").json();
+        std::set<std::string> roles;
+        for (const auto& a : results["artifacts"]) {
+            roles.insert(a["role"].get<std::string>());
+            const auto file = client.get(a["href"]);
+            EXPECT_EQ(mantafsi::store::sha256Hex(file.body), a["sha256"]) << a["name"];
+        }
+        for (const char* role : {"summary", "timeseries", "snapshot", "image", "vtk", "provenance"})
+            EXPECT_TRUE(roles.count(role)) << id << " has no " << role << " artifact";
+    }
+    json render;
+    for (int i = 0; i < 600; ++i) {
+        render = client.get("/jobs/" + ids.front() + "/renders/" + renderId).json();
+        if (render["status"] == "successful" || render["status"] == "failed") break;
+        std::this_thread::sleep_for(50ms);
+    }
+    ASSERT_EQ(render["status"], "successful") << render.dump();
+    const auto image = client.get("/jobs/" + ids.front() + "/results/" +
+                                  render["artifact"].get<std::string>());
+    EXPECT_EQ(image.status, 200);
+    EXPECT_EQ(image.header("content-type"), "image/png");
+    EXPECT_EQ(server.terminate(), 0);
+    EXPECT_EQ(integrityCheck(data / "mantafsi.db"), "ok");
+    EXPECT_TRUE(std::filesystem::is_empty(data / "work"));
+    std::size_t resultDirs = 0;
+    for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(data / "results"))
+        ++resultDirs;
+    EXPECT_EQ(resultDirs, ids.size());
+}

@@ -64,17 +64,15 @@ BENCHMARK(BM_DirectVelocityGradient)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime();
 
-void fast(benchmark::State& state, bool wake) {
-    const auto n = static_cast<std::size_t>(state.range(0));
-    omp_set_num_threads(static_cast<int>(state.range(1)));
-    const ParticleSet p = wake ? sheet(n, 2) : cube(n, 2);
-    FastSummationOptions opt;
+/// Times one fast velocity + gradient evaluation of the particles on themselves and reports the
+/// sampled errors and tree statistics as counters.
+void measure(benchmark::State& state, const ParticleSet& p, FastSummationOptions opt) {
     opt.errorSampleCount = 200;
     FastSummation fmm(opt);
     const FieldRequest req{true, true, false};
     FieldSamples out;
     for (auto _ : state) {
-        out.reset(n, req);
+        out.reset(p.size(), req);
         fmm.evaluateSelf(p, req, out, 0.0, nullptr, nullptr, nullptr);
         benchmark::DoNotOptimize(out.velocity[0].data());
     }
@@ -84,12 +82,37 @@ void fast(benchmark::State& state, bool wake) {
     state.counters["near_pairs"] = fmm.stats().nearPairs;
 }
 
+void fast(benchmark::State& state, bool wake) {
+    const auto n = static_cast<std::size_t>(state.range(0));
+    omp_set_num_threads(static_cast<int>(state.range(1)));
+    measure(state, wake ? sheet(n, 2) : cube(n, 2), {});
+}
+
 void BM_FastCube(benchmark::State& state) {
     fast(state, false);
 }
 void BM_FastWake(benchmark::State& state) {
     fast(state, true);
 }
+/// Cost against accuracy on one core: args {N, wake?, order p, -log10 regularisation tolerance,
+/// leaf size}; the counters give the sampled errors, so the cheapest setting meeting 1e-4 shows.
+void BM_FastSettings(benchmark::State& state) {
+    FastSummationOptions opt;
+    opt.order = static_cast<int>(state.range(2));
+    opt.regularisationTolerance = std::pow(10.0, -static_cast<double>(state.range(3)));
+    opt.leafSize = static_cast<int>(state.range(4));
+    const bool wake = state.range(1) != 0;
+    state.SetLabel(wake ? "wake" : "cube");
+    omp_set_num_threads(1);
+    const auto n = static_cast<std::size_t>(state.range(0));
+    measure(state, wake ? sheet(n, 2) : cube(n, 2), opt);
+}
+BENCHMARK(BM_FastSettings)
+    ->ArgsProduct({{100000}, {0, 1}, {6, 7, 9}, {4, 6}, {64}})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
+
 BENCHMARK(BM_FastCube)
     ->Args({10000, 1})
     ->Args({100000, 1})

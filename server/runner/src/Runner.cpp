@@ -1,6 +1,7 @@
 #include "mantafsi/runner/Runner.hpp"
 
 #include <omp.h>
+#include <sys/resource.h>
 
 #include <chrono>
 #include <cmath>
@@ -49,6 +50,13 @@ void writeAtomically(const fs::path& path, const std::string& content) {
         if (!out) throw std::runtime_error("cannot write " + path.filename().string());
     }
     fs::rename(tmp, path);
+}
+
+/// Peak resident memory of this process so far, bytes (Linux reports ru_maxrss in KiB). For
+/// `mantafsi run` that is the run's own peak; in the service it is the worker process's.
+long long peakMemoryBytes() {
+    rusage u{};
+    return getrusage(RUSAGE_SELF, &u) == 0 ? static_cast<long long>(u.ru_maxrss) * 1024 : -1;
 }
 
 std::string timeTag(double t) {
@@ -250,6 +258,7 @@ Outcome runCase(const json& normalizedCase, const fs::path& outDir, const Option
             prov["started"] = startedAt;
             prov["finished"] = rfc3339Now();
             prov["wallSeconds"] = std::chrono::duration<double>(Clock::now() - started).count();
+            prov["peakMemoryBytes"] = peakMemoryBytes();
             prov["status"] = statusName;
             writeAtomically(outDir / "provenance.json", prov.dump(2) + "\n");
             out.artifacts.push_back({"provenance.json", "application/json", "provenance"});
@@ -264,6 +273,7 @@ Outcome runCase(const json& normalizedCase, const fs::path& outDir, const Option
                 out.summary = {{"complete", false}, {"steps", 0}};
             }
             out.summary["status"] = statusName;
+            out.summary["peakMemoryBytes"] = peakMemoryBytes();
             out.summary["caseName"] = normalizedCase["name"];
             if (!out.failureKind.empty()) out.summary["failure"] = {{"kind", out.failureKind}, {"message", out.message}, {"step", out.failedStep}};
             writeAtomically(outDir / "summary.json", out.summary.dump(2) + "\n");

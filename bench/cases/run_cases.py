@@ -6,7 +6,7 @@ structure, mapping), FSI iterations per step, peak memory and the cycle-averaged
 Usage: bench/cases/run_cases.py [PRESET[:CYCLES] ...]
   default: smoke heathcote-wing manta-free manta-baseline (as bundled). ":CYCLES" overrides
   /numerics/cycles (e.g. manta-baseline:0.25 for a quick look). The runs use every core
-  (MANTAFSI_THREADS to set the solver threads); results go to build/bench-cases/ (or
+  (MANTAFSI_THREADS sets the solver threads); case and results go to build/bench-cases/ (or
   $MANTAFSI_BENCH_OUT). A case that fails (e.g. the coupling diverges) is reported with its
   typed reason, not hidden.
 """
@@ -26,27 +26,34 @@ DEFAULT = ["smoke", "heathcote-wing", "manta-free", "manta-baseline"]
 def run(spec):
     name, _, cycles = spec.partition(":")
     out = OUT / spec.replace(":", "-")
-    cmd = [str(BIN), "sweep", f"preset:{name}", "--out", str(out), "--parallel", "1", "--quiet"]
-    preset = json.loads(subprocess.run([str(BIN), "presets", name], check=True, capture_output=True, text=True).stdout)
-    numerics = preset.get("numerics", {})
-    # A sweep over one value keeps every case in the same folder layout; the duration is given
-    # the way the preset gives it (cycles, or an end time of cycles / f).
-    if "cycles" in numerics:
-        cmd += ["--vary", f"/numerics/cycles={cycles or numerics['cycles']}"]
-    else:
-        end = float(cycles) / preset["motion"]["frequency"] if cycles else numerics["endTime"]
-        cmd += ["--vary", f"/numerics/endTime={end}"]
+    out.mkdir(parents=True, exist_ok=True)
+    case = json.loads(subprocess.run([str(BIN), "presets", name], check=True, capture_output=True, text=True).stdout)
+    numerics = case["numerics"]
+    if cycles:
+        # The duration the way the preset gives it (cycles, or an end time of cycles / f), and
+        # only the snapshots that still fall inside the run.
+        if "cycles" in numerics:
+            numerics["cycles"] = float(cycles)
+            end = float(cycles) / case["motion"]["frequency"]
+        else:
+            end = float(cycles) / case["motion"]["frequency"]
+            numerics["endTime"] = end
+        outputs = case.get("outputs", {})
+        if "snapshotTimes" in outputs:
+            outputs["snapshotTimes"] = [t for t in outputs["snapshotTimes"] if t <= end] or [end]
+    case_file = out / "case.json"
+    case_file.write_text(json.dumps(case, indent=2))
     env = dict(os.environ)
+    cmd = [str(BIN), "run", str(case_file), "--out", str(out / "run"), "--quiet"]
     if "MANTAFSI_THREADS" in env:
-        env["OMP_NUM_THREADS"] = env["MANTAFSI_THREADS"]
+        cmd += ["--threads", env["MANTAFSI_THREADS"]]
     t0 = time.monotonic()
     subprocess.run(cmd, env=env, stdout=subprocess.DEVNULL)
     wall = time.monotonic() - t0
-    result = out / "case-000" / "summary.json"
+    result = out / "run" / "summary.json"
     if not result.exists():
         sys.exit(f"{spec}: the run wrote no summary (see the message above)")
-    summary = json.loads(result.read_text())
-    return name + (f" ({cycles} cycles)" if cycles else ""), wall, summary
+    return name + (f" ({cycles} cycles)" if cycles else ""), wall, json.loads(result.read_text())
 
 
 def fmt(v, spec="{:.4g}"):

@@ -1006,23 +1006,17 @@ SolveReport StructuralSystem::trialStep(double t) {
     const double alpha = I.hht.alpha;
     const double gamma = 0.5 - alpha;
     const double beta = 0.25 * (1.0 - alpha) * (1.0 - alpha);
-    // Every trial starts from the constant-acceleration predictor, never from the previous
-    // trial: the coupling schemes (Aitken, IQN-ILS) need S(F(d)) to be a deterministic function
-    // of the loads, and a warm start would shift the result by up to the Newton tolerance
-    // depending on the iteration history.
-    {
-        I.trial = I.acc;
-        I.trial.t = t;
-        for (int i = 0; i < static_cast<int>(I.nodes.size()); ++i) {
-            const auto v = I.acc.V.segment<6>(6 * i);
-            const auto a = I.acc.A.segment<6>(6 * i);
-            I.trial.X.segment<3>(6 * i) += h * v.head<3>() + 0.5 * h * h * a.head<3>();
-            if (I.nodes[i].frame)
-                I.trial.R[i] = normalizeQ(ad::mul(I.acc.R[i], qexp(h * v.tail<3>() + 0.5 * h * h * a.tail<3>())));
-            else
-                I.trial.X.segment<3>(6 * i + 3) += h * v.tail<3>() + 0.5 * h * h * a.tail<3>();
-        }
-    }
+    // Every trial starts from the accepted state, never from the previous trial: the coupling
+    // schemes (Aitken, IQN-ILS) need S(F(d)) to be a deterministic function of the loads, and a
+    // warm start would shift the result by up to the Newton tolerance depending on the
+    // iteration history. Nor from the constant-acceleration extrapolation x + h v + h²/2 a: HHT
+    // accelerations of the stiff membrane directions of a thin shell carry high-frequency
+    // content, and extrapolating them strains the plate in plane (1e4 N of spurious stress on
+    // the 0.1 m Heathcote plate) so that the first Newton steps overshot by metres and the
+    // Newton iteration failed after a few coupled steps. From the accepted state the Newmark
+    // kinematics give v and a of the trial consistently and Newton converges in 4–7 iterations.
+    I.trial = I.acc;
+    I.trial.t = t;
     Impl::Mode mode;
     mode.dynamic = true;
     mode.t = t;

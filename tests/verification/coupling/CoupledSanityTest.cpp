@@ -23,6 +23,19 @@ model::Case smokeCase(double endTime) {
     return caseio::toCaseModel(normalized);
 }
 
+model::Case presetCase(const char* name, double endTime) {
+    nlohmann::json doc = nlohmann::json::parse(caseio::findPreset(name)->text);
+    doc["numerics"].erase("cycles");
+    doc["numerics"]["endTime"] = endTime;
+    doc["outputs"]["images"] = nlohmann::json::array();
+    doc["outputs"]["snapshotTimes"] = nlohmann::json::array();
+    doc["outputs"]["vtk"] = false;
+    nlohmann::json normalized;
+    const auto report = caseio::validateCase(doc, {}, &normalized);
+    EXPECT_TRUE(report.valid()) << (report.errors.empty() ? "" : report.errors.front().message);
+    return caseio::toCaseModel(normalized);
+}
+
 std::vector<coupling::StepRecord> run(const model::Case& c) {
     coupling::CoupledSimulation sim(c);
     std::vector<coupling::StepRecord> out;
@@ -74,4 +87,21 @@ TEST(CoupledSimulation, FlappingDeliversPowerToTheFluid) {
     EXPECT_GT(meanPower, 0.0);
     // The tip rises with the fin: φ > 0 lifts the right fin.
     EXPECT_GT(steps.back().trackedZ.back(), 0.0);
+}
+
+// The flexible heaving wing (SPEC §8.2) with its real plate: every coupled step converges and
+// the plate's HHT Newton converges well inside its limit. Regression for the constant-
+// acceleration predictor, whose in-plane strains made Newton fail from the fifth step on (and
+// the coupling diverge after it).
+TEST(CoupledSimulation, HeathcoteWingStepsConvergeInTheCouplingAndInNewton) {
+    const model::Case c = presetCase("heathcote-wing", 12 * 0.014367816);
+    const auto steps = run(c);
+    ASSERT_EQ(steps.size(), 12u);
+    for (const auto& r : steps) {
+        EXPECT_TRUE(r.fsiConverged) << "step " << r.step;
+        EXPECT_LE(r.fsiIterations, 10) << "step " << r.step;
+        EXPECT_LE(r.newtonIterations, 10) << "step " << r.step;
+        EXPECT_TRUE(std::isfinite(r.force.z));
+        EXPECT_LT(std::abs(r.force.z), 100.0) << "step " << r.step << ": the root heave drives a few newtons";
+    }
 }

@@ -37,7 +37,11 @@ Real secondsSince(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 PanelSolver::PanelSolver(const geometry::SurfaceMesh& mesh, PanelOptions options)
-    : opt_(options), symmetric_(mesh.symmetricAboutY0), panels_(mesh.panels), nodes_(mesh.nodes) {
+    : opt_(options),
+      symmetric_(mesh.symmetricAboutY0),
+      panels_(mesh.panels),
+      nodes_(mesh.nodes),
+      referenceNodes_(mesh.nodes) {
     if (mesh.panels.empty()) {
         throw NumericalError(FailureKind::LinearSolveFailed, "panel mesh has no panels");
     }
@@ -146,20 +150,25 @@ std::vector<Vec3> PanelSolver::panelVelocityFromNodes(std::span<const Vec3> node
     return v;
 }
 
-bool PanelSolver::movedRigidly(Eigen::Matrix3d& rotation) const {
-    // Kabsch (1976): best rotation R and translation t with x ≈ R X + t over all nodes.
-    const std::size_t n = nodes_.size();
+namespace {
+
+/// Kabsch (1976): the rotation R and translation t with to ≈ R from + t in least squares.
+void bestFitMotion(const std::vector<Vec3>& from,
+                   const std::vector<Vec3>& to,
+                   Eigen::Matrix3d& rotation,
+                   Eigen::Vector3d& translation) {
+    const std::size_t n = from.size();
     Eigen::Vector3d c0 = Eigen::Vector3d::Zero();
     Eigen::Vector3d c1 = Eigen::Vector3d::Zero();
     for (std::size_t k = 0; k < n; ++k) {
-        c0 += toEigen(assembledNodes_[k]);
-        c1 += toEigen(nodes_[k]);
+        c0 += toEigen(from[k]);
+        c1 += toEigen(to[k]);
     }
     c0 /= static_cast<Real>(n);
     c1 /= static_cast<Real>(n);
     Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
     for (std::size_t k = 0; k < n; ++k) {
-        H += (toEigen(assembledNodes_[k]) - c0) * (toEigen(nodes_[k]) - c1).transpose();
+        H += (toEigen(from[k]) - c0) * (toEigen(to[k]) - c1).transpose();
     }
     Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
     const Eigen::Matrix3d& U = svd.matrixU();
@@ -167,10 +176,18 @@ bool PanelSolver::movedRigidly(Eigen::Matrix3d& rotation) const {
     Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
     D(2, 2) = (V * U.transpose()).determinant() < 0.0 ? -1.0 : 1.0;
     rotation = V * D * U.transpose();
-    const Eigen::Vector3d t = c1 - rotation * c0;
+    translation = c1 - rotation * c0;
+}
+
+}  // namespace
+
+bool PanelSolver::movedRigidly() const {
+    Eigen::Matrix3d rotation;
+    Eigen::Vector3d t;
+    bestFitMotion(assembledNodes_, nodes_, rotation, t);
     const Real tol = opt_.rigidTolerance * bodySize_;
     Real residual = 0.0;
-    for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t k = 0; k < nodes_.size(); ++k) {
         residual = std::max(
             residual, (rotation * toEigen(assembledNodes_[k]) + t - toEigen(nodes_[k])).norm());
     }
@@ -224,7 +241,7 @@ void PanelSolver::foldKutta(Eigen::MatrixXd& A, const Eigen::MatrixXd& C) const 
     }
 }
 
-void PanelSolver::assemble(const Eigen::Matrix3d& rotation) {
+void PanelSolver::assemble() {
     const int n = panelCount();
     Abody_.resize(n, n);
     B_.resize(n, n);
@@ -255,7 +272,6 @@ void PanelSolver::assemble(const Eigen::Matrix3d& rotation) {
         }
     }
     assembledNodes_ = nodes_;
-    assembledRotation_ = rotation;
     ++assemblies_;
 }
 
@@ -273,17 +289,20 @@ StepResult PanelSolver::solve(const StepInput& input) {
     const Real L = te_.empty() ? 0.0 : kuttaLength(input);
     const Real far = opt_.farFieldRatio;
 
-    // 1. Matrices: reuse while the body moved rigidly since the last assembly.
-    bool rigid = false;
-    Eigen::Matrix3d rel = Eigen::Matrix3d::Identity();
-    if (!assembledNodes_.empty()) {
-        rigid = movedRigidly(rel);
+    // 1. Matrices: reuse while the body moved rigidly since the last assembly. The body's
+    // rotation (which turns the Kutta row with it) is the best fit from the reference mesh to
+    // the nodes now, never a product of fits between successive solves: for a deforming body
+    // that product depends on the sequence of shapes solved before, and the coupling
+    // iterations need the same nodes to give the same solution whatever came before.
+    const bool rigid = !assembledNodes_.empty() && movedRigidly();
+    {
+        Eigen::Vector3d t;
+        bestFitMotion(referenceNodes_, nodes_, rotation_, t);
     }
-    rotation_ = rel * assembledRotation_;
     bool matrixChanged = false;
     if (!rigid) {
         const auto t0 = std::chrono::steady_clock::now();
-        assemble(rotation_);
+        assemble();
         out.assemblySeconds = secondsSince(t0);
         out.reassembled = true;
         matrixChanged = true;

@@ -103,6 +103,45 @@ TEST(PanelSolver, DeformingBodyIsSolvedByGmresAndMatchesAFreshSolver) {
     }
 }
 
+// The coupling iterations solve many shapes within one time step and need the same shape to
+// give the same answer whatever was solved before. The body rotation that turns the Kutta row
+// used to be a product of best fits between successive solves, which made it depend on that
+// history for a deforming body.
+TEST(PanelSolver, TheSolutionForAShapeDoesNotDependOnTheShapesSolvedBefore) {
+    const auto mesh = testing::rectangularWing(1.0, 2.0, 0.1, 8, 6, true);
+    PanelOptions opt;
+    StepInput in;
+    in.freeStream = {1.0, 0.0, 0.0};
+    in.dt = 0.1;
+    // A: bent and pitched; B: twisted the other way and bent more.
+    const auto shape = [&](double bend, double twist, double pitch) {
+        std::vector<Vec3> x;
+        for (const Vec3& p : mesh.nodes) {
+            const double th = pitch + twist * p.y;
+            x.push_back({std::cos(th) * p.x + std::sin(th) * p.z, p.y,
+                         -std::sin(th) * p.x + std::cos(th) * p.z + bend * p.y * p.y});
+        }
+        return x;
+    };
+    const auto a = shape(0.05, 0.1, 0.1), b = shape(0.2, -0.2, -0.15);
+    PanelSolver direct(mesh, opt);
+    direct.setNodePositions(a);
+    const StepResult ra = direct.solve(in);
+    PanelSolver detour(mesh, opt);
+    detour.setNodePositions(b);
+    detour.solve(in);
+    detour.setNodePositions(a);
+    const StepResult rb = detour.solve(in);
+    double scale = 0.0;
+    for (double m : ra.mu) scale = std::max(scale, std::abs(m));
+    // GMRES (relative residual 1e-10, warm-started from B's solution) is all that may differ.
+    constexpr double kGmresTolerance = 1e-8;
+    for (std::size_t i = 0; i < ra.mu.size(); ++i) {
+        EXPECT_NEAR(ra.mu[i], rb.mu[i], kGmresTolerance * scale) << "panel " << i;
+    }
+    EXPECT_NEAR(ra.force.z, rb.force.z, 1e-8 * std::abs(ra.force.z));
+}
+
 TEST(PanelSolver, WakeParticlesInduceTheVelocityOfTheWakePanelsTheyReplace) {
     const auto mesh = testing::rectangularWing(1.0, 2.0, 0.08, 8, 6, false);
     PanelOptions opt;

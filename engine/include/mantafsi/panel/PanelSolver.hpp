@@ -207,8 +207,8 @@ class PanelSolver {
 
   private:
     void updateGeometry();
-    bool movedRigidly(Eigen::Matrix3d& rotation) const;
-    void assemble(const Eigen::Matrix3d& rotation);
+    bool movedRigidly() const;
+    void assemble();
     void buildKuttaRow(const Eigen::Matrix3d& rotation,
                        Real length,
                        std::vector<PanelShape>& row) const;
@@ -221,6 +221,7 @@ class PanelSolver {
     bool symmetric_ = false;
     std::vector<std::array<int, 4>> panels_;
     std::vector<Vec3> nodes_;
+    std::vector<Vec3> referenceNodes_;  // node positions at construction
     std::vector<Vec3> assembledNodes_;  // node positions of the last assembly (body frame)
     std::vector<PanelShape> shapes_;
     std::vector<Real> cx_, cy_, cz_, nx_, ny_, nz_, area_;  // SoA copies for the loops
@@ -235,7 +236,6 @@ class PanelSolver {
     Eigen::MatrixXd B_;      // source influence
     Eigen::MatrixXd C_;      // Kutta row influence per segment
     Eigen::MatrixXd A_;      // Abody_ with the Kutta row folded in
-    Eigen::Matrix3d assembledRotation_ = Eigen::Matrix3d::Identity();
     Real assembledKuttaLength_ = -1.0;
     LuFactorization lu_;
     bool luMatchesA_ = false;

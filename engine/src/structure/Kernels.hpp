@@ -72,6 +72,17 @@ double evalEnergy(const NodeConfig* cfg, Fn&& fn, double* f, double* Kt) {
         return fn(loc.data());
     }
     using D1 = ad::Dual<double, N>;
+    if (!Kt) {
+        // The force alone needs one level of duals: N + 1 values per operation instead of
+        // (N + 1)^2 for the nested tangent, which is what a Newton iteration with a reused
+        // tangent asks for.
+        std::array<D1, N> x{};
+        for (int i = 0; i < N; ++i) x[i].d[i] = 1.0;
+        const auto loc = makeLocal<D1, K>(cfg, nullptr, x.data());
+        const D1 e = fn(loc.data());
+        for (int i = 0; i < N; ++i) f[i] = e.d[i];
+        return e.v;
+    }
     using D2 = ad::Dual<D1, N>;
     std::array<D2, N> xo{};
     std::array<D2, N> xi{};

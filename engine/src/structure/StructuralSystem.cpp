@@ -325,8 +325,12 @@ struct StructuralSystem::Impl {
                         trip->emplace_back(gi, 6 * nodeIdx[j / 6] + j % 6, kFac * Kt[i * N + j]);
             }
         };
+        // Element tangents are needed for the Newton matrix and for stiffness-proportional
+        // damping; a residual-only assembly skips them.
+        const bool wantKt = trip || betaK != 0.0;
         {
-            double f[12], Kt[144];
+            double f[12], KtBuf[144];
+            double* Kt = wantKt ? KtBuf : nullptr;
             for (const Cable& c : cables) {
                 const detail::NodeConfig cfg[2] = {config(s, c.a), config(s, c.b)};
                 detail::cableEnergy(c.d, cfg, f, Kt);
@@ -341,12 +345,12 @@ struct StructuralSystem::Impl {
             }
         }
         if (!shells.empty()) {
-            std::vector<double> f(24), Kt(576);
+            std::vector<double> f(24), Kt(wantKt ? 576 : 0);
             for (const Shell& sh : shells) {
                 const detail::NodeConfig cfg[4] = {config(s, sh.n[0]), config(s, sh.n[1]), config(s, sh.n[2]),
                                                    config(s, sh.n[3])};
-                detail::shellEnergy(sh.d, cfg, f.data(), Kt.data());
-                elementBlock(sh.n.data(), 4, f.data(), Kt.data());
+                detail::shellEnergy(sh.d, cfg, f.data(), wantKt ? Kt.data() : nullptr);
+                elementBlock(sh.n.data(), 4, f.data(), wantKt ? Kt.data() : nullptr);
             }
         }
         // External loads: F gets -f_ext; a constant inertial moment m acts on the body-frame
@@ -498,21 +502,29 @@ struct StructuralSystem::Impl {
         double incNorm = std::numeric_limits<double>::infinity();
         double lamScale = 1.0;
         const VectorXd X0 = s.X;
+        double kdiag = 0.0;
         for (int it = 0;; ++it) {
             double umax = 0.0;
             if (base) umax = kinematics(s, *base, h, beta, gamma);
             else umax = infNorm(s.X - X0);
             Scales sc;
             auto tic = std::chrono::steady_clock::now();
-            assemble(s, mode, lamScale, F, I, g, &trip, sc);
+            // After the first iteration the forces alone decide convergence: the tangent (nested
+            // AD, ~13x the cost of the forces) is assembled only when another step follows, so
+            // the last iteration of every solve no longer pays for a matrix it does not use.
+            const bool withMatrix = it == 0;
+            assemble(s, mode, lamScale, F, I, g, withMatrix ? &trip : nullptr, sc);
             rep.assemblySeconds += seconds(tic);
             VectorXd res = base ? VectorXd(I + mode.w * F - alpha * base->F) : F;
             if (base) sc.force = std::max(sc.force, infNorm(base->F));
             // Round-off floor: coordinates are known to eps * size, so a residual below
-            // 100 eps * max|K_ii| * size cannot be reduced further by any Newton step.
-            double kdiag = 0.0;
-            for (const Triplet& tr : trip)
-                if (tr.row() == tr.col() && tr.row() < n()) kdiag = std::max(kdiag, std::abs(tr.value()));
+            // 100 eps * max|K_ii| * size cannot be reduced further by any Newton step. The
+            // diagonal is that of the latest matrix.
+            if (withMatrix) {
+                kdiag = 0.0;
+                for (const Triplet& tr : trip)
+                    if (tr.row() == tr.col() && tr.row() < n()) kdiag = std::max(kdiag, std::abs(tr.value()));
+            }
             // The size is at least 1 because rotations are stored as O(1) quaternion components.
             const double floor = 100.0 * std::numeric_limits<double>::epsilon() * kdiag * std::max(modelSize, 1.0);
             rep.residualNorm = infNorm(res) / (tol.rAbs + tol.rRel * sc.force + floor);
@@ -528,6 +540,15 @@ struct StructuralSystem::Impl {
                 return rep;
             }
             if (it >= tol.maxIt) return rep;
+            if (!withMatrix) {
+                tic = std::chrono::steady_clock::now();
+                Scales again;
+                assemble(s, mode, lamScale, F, I, g, &trip, again);
+                rep.assemblySeconds += seconds(tic);
+                kdiag = 0.0;
+                for (const Triplet& tr : trip)
+                    if (tr.row() == tr.col() && tr.row() < n()) kdiag = std::max(kdiag, std::abs(tr.value()));
+            }
             // Scale the multipliers so that the constraint rows are commensurate with the
             // mechanical block (mean |diagonal|), which keeps the LU pivoting well conditioned.
             if (it == 0) {

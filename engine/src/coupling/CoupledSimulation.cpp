@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cstdio>
 #include <cmath>
+#include <map>
+#include <numbers>
 #include <optional>
 
 #include "mantafsi/core/Error.hpp"
@@ -123,6 +125,10 @@ struct CoupledSimulation::Impl {
     std::vector<structure::NodeId> trackedNodes;
     std::vector<double> ribPitch0;
     double heaveNow = 0.0;
+    // Prescribed rigid run (structure.rigid): the fins turn by the motor angle about its axis.
+    bool rigid = false;
+    structure::Quaternion rigidTurn;  // fin rotation at the current step
+    Vec3 motorPivot, motorAxis{1.0, 0.0, 0.0};
 
     explicit Impl(const model::Case& c)
         : kase(c), laws(c.motion), surface(geometry::buildLiftingSurface(c.geometry)), wake(vortexOptions(c)),
@@ -146,6 +152,13 @@ struct CoupledSimulation::Impl {
             if (manta && std::abs(eta - c.geometry.bodyStation) < 1e-9) bodyPoints0.push_back(nodes0[static_cast<std::size_t>(i)]);
         }
         buildInterface();
+        rigid = c.structure.rigid;
+        if (rigid && c.structure.motor) {
+            motorAxis = c.structure.motor->axis;
+            for (const auto& nd : c.structure.nodes)
+                if (nd.id == c.structure.motor->node) motorPivot = nd.position;
+        }
+        if (!rigid && c.numerics.coupling.addedMass > 0.0) buildAddedInertia(c.numerics.coupling.addedMass);
         buildReference();
         for (int p = 0; p < panels->panelCount(); ++p) centroidsNow.push_back(panels->centroid(p));
         centroidsPrev = centroidsNow;
@@ -206,6 +219,129 @@ struct CoupledSimulation::Impl {
         mo.supportRadius = 0.75 * norm(hi - lo);
         mapping.emplace(sources0, targets, mo);
         coupling.emplace(static_cast<int>(3 * sources0.size()), couplingSettings(kase));
+    }
+
+    // Nodes carrying the coupling's added inertia, and per node the interface point that sits
+    // on it (its position is the node's position).
+    std::vector<structure::NodeId> addedNodes;
+    std::vector<std::size_t> addedPoint;
+    std::vector<Vec3> addedBase;  // node position = base + displacement of that point
+    std::vector<double> addedMass;     // kg, along the local normal
+    std::vector<Vec3> addedNormalBody; // frame nodes: the rest normal in the node's frame; else zero
+    std::vector<char> addedSlopeNormal; // ANCF shell nodes: the transverse slope is the normal
+
+    /// Strip-theory added mass of the fin (a flat plate of local chord c heaving normal to
+    /// itself carries ρπc²/4 per unit span, i.e. ρπc/4 per unit planform area), lumped on the
+    /// fluid nodes, moved to the nearest structural interface node and put there as a mass
+    /// m n nᵀ normal to the fin at rest. Translations only: the reference acceleration of
+    /// each node is then the Newmark acceleration of its interface point, a function of the
+    /// iterated displacement d alone, so the fixed-point map keeps no memory of earlier
+    /// iterations and the added term vanishes exactly at convergence.
+    void buildAddedInertia(double factor) {
+        // The structural points that coincide with nodes: beam node points, plate nodes.
+        std::vector<std::size_t> candidates;
+        std::vector<structure::NodeId> candidateNode;
+        for (std::size_t j = 0; j < beamLayout.points.size(); ++j) {
+            if (beamLayout.localY[j] != 0.0 || beamLayout.localZ[j] != 0.0) continue;
+            candidates.push_back(j);
+            candidateNode.push_back(beamNodes[static_cast<std::size_t>(beamLayout.node[j])].node);
+        }
+        for (std::size_t k = 0; k < plateNodes.size(); ++k) {
+            candidates.push_back(beamLayout.points.size() + k);
+            candidateNode.push_back(plateNodes[k]);
+        }
+        if (candidates.empty()) return;
+        // Wetted area per fluid node (a quarter of each adjacent panel) and local chord.
+        std::vector<double> area(nodes0.size(), 0.0);
+        for (const auto& q : surface.mesh.panels) {
+            const Vec3 d1 = nodes0[static_cast<std::size_t>(q[2])] - nodes0[static_cast<std::size_t>(q[0])];
+            const Vec3 d2 = nodes0[static_cast<std::size_t>(q[3])] - nodes0[static_cast<std::size_t>(q[1])];
+            const double a = 0.5 * norm(cross(d1, d2));
+            for (int k = 0; k < 4; ++k) area[static_cast<std::size_t>(q[static_cast<std::size_t>(k)])] += 0.25 * a;
+        }
+        std::map<long, std::pair<double, double>> chordAt;  // station (1e-6 units) -> min, max x
+        const auto stationKey = [this](int i) { return std::lround(surface.nodeStation[static_cast<std::size_t>(i)] * 1e6); };
+        std::vector<int> wetted = finNodes;
+        const bool freeBody = structure.hasBody && kase.structure.bodyFreedom != model::Structure::BodyFreedom::Fixed;
+        if (freeBody) wetted.insert(wetted.end(), bodyNodes.begin(), bodyNodes.end());
+        for (int i : wetted) {
+            auto it = chordAt.try_emplace(stationKey(i), 1e300, -1e300).first;
+            it->second.first = std::min(it->second.first, nodes0[static_cast<std::size_t>(i)].x);
+            it->second.second = std::max(it->second.second, nodes0[static_cast<std::size_t>(i)].x);
+        }
+        std::vector<double> mass(candidates.size(), 0.0);
+        double bodyMass = 0.0;
+        for (int i : wetted) {
+            const auto& c = chordAt[stationKey(i)];
+            // Both surfaces are meshed: the planform area is half the wetted area.
+            const double m = factor * kase.flow.density * std::numbers::pi / 4.0 * std::max(0.0, c.second - c.first) * 0.5 *
+                             area[static_cast<std::size_t>(i)];
+            if (std::find(bodyNodes.begin(), bodyNodes.end(), i) != bodyNodes.end()) {
+                bodyMass += m;  // body panels move with the (rigid, heaving) body
+                continue;
+            }
+            // The nearest node takes it: the RBF weights, exact for forces, are signed and
+            // large with a wide support, and clipping them would not conserve the mass.
+            const Vec3& x = nodes0[static_cast<std::size_t>(i)];
+            std::size_t best = 0;
+            for (std::size_t k = 1; k < candidates.size(); ++k) {
+                if (norm2(sources0[candidates[k]] - x) < norm2(sources0[candidates[best]] - x)) best = k;
+            }
+            mass[best] += m;
+        }
+        const Vec3 ez{0.0, 0.0, 1.0};  // the fins and the plate lie in z = const at rest
+        for (std::size_t k = 0; k < candidates.size(); ++k) {
+            if (mass[k] <= 0.0) continue;
+            const structure::NodeMotion mo = structure.system.motion(candidateNode[k]);
+            const structure::Quaternion& q = mo.orientation;
+            addedNodes.push_back(candidateNode[k]);
+            addedPoint.push_back(candidates[k]);
+            addedBase.push_back(sources0[candidates[k]]);
+            addedMass.push_back(mass[k]);
+            addedNormalBody.push_back(norm(mo.slope) > 0.0 ? Vec3{} : structure::rotate({q.w, -q.x, -q.y, -q.z}, ez));
+            // A shell node's slope is r_z, along the rest normal; a cable node's is its tangent,
+            // which says nothing of the normal: its mass stays along e_z.
+            addedSlopeNormal.push_back(std::abs(mo.slope.z) > 0.99 * norm(mo.slope) && norm(mo.slope) > 0.0 ? 1 : 0);
+        }
+        if (freeBody && bodyMass > 0.0 && !bodyPoints0.empty()) {
+            // A body free in z: its heave carries the body panels' added mass. Every body point
+            // has the body's displacement; the first stands for it. Only its z motion is free,
+            // so the body's added mass stays along e_z (a zero normal in the frame marks it).
+            addedNodes.push_back(structure.body);
+            addedPoint.push_back(beamLayout.points.size() + plateNodes.size());
+            addedBase.push_back(structure.bodyPosition0);
+            addedMass.push_back(bodyMass);
+            addedNormalBody.push_back(Vec3{});
+            addedSlopeNormal.push_back(0);
+        }
+        orientAddedInertia();
+    }
+
+    /// Points each node's added mass along the fin's normal in the accepted state: a flapping
+    /// fin turns by tens of degrees, and a mass left along the rest normal would leave a
+    /// component of the fluid's inertia (m sin θ, hundreds of times the structure's) for the
+    /// fixed point to find. Fixed within a step, so the map stays memory-free.
+    void orientAddedInertia() {
+        for (std::size_t k = 0; k < addedNodes.size(); ++k) {
+            const structure::NodeMotion mo = structure.system.motion(addedNodes[k]);
+            Vec3 n{0.0, 0.0, 1.0};
+            if (addedSlopeNormal[k] != 0) n = mo.slope / norm(mo.slope);
+            else if (norm(addedNormalBody[k]) > 0.0) n = structure::rotate(mo.orientation, addedNormalBody[k]);
+            structure::Mat6 b{};
+            for (int r = 0; r < 3; ++r)
+                for (int c = 0; c < 3; ++c) b[static_cast<std::size_t>(6 * r + c)] = addedMass[k] * n[r] * n[c];
+            structure.system.setAddedInertia(addedNodes[k], b);
+        }
+    }
+
+    /// Sets the added inertia's reference accelerations for interface displacement d at t.
+    void setAddedInertiaReferences(const std::vector<double>& d, double t) {
+        for (std::size_t k = 0; k < addedNodes.size(); ++k) {
+            const std::size_t j = addedPoint[k];
+            const Vec3 x = addedBase[k] + Vec3{d[3 * j], d[3 * j + 1], d[3 * j + 2]};
+            const Vec3 a = structure.system.newmarkAcceleration(addedNodes[k], x, t);
+            structure.system.setAddedInertiaReference(addedNodes[k], {a.x, a.y, a.z, 0.0, 0.0, 0.0});
+        }
     }
 
     void buildReference() {
@@ -318,7 +454,7 @@ struct CoupledSimulation::Impl {
     }
 
     double ribPitchNow(const RibInfo& rib) const {
-        const Vec3 d = structure.system.motion(rib.tip).position - structure.system.motion(rib.root).position;
+        const Vec3 d = nodePosition(rib.tip) - nodePosition(rib.root);
         return std::atan2(-d.z, d.x);
     }
 
@@ -330,6 +466,57 @@ struct CoupledSimulation::Impl {
             sum += norm(x[static_cast<std::size_t>(te.nodeB)] - x[static_cast<std::size_t>(te.nodeA)]);
         }
         return surface.mesh.trailingEdge.empty() ? 0.05 * kase.geometry.rootChord : sum / static_cast<double>(surface.mesh.trailingEdge.size());
+    }
+
+    /// Position now of a fin point at rest position x0 in a rigid run.
+    Vec3 rigidPosition(const Vec3& x0) const {
+        return motorPivot + structure::rotate(rigidTurn, x0 - motorPivot) + Vec3{0.0, 0.0, heaveNow};
+    }
+
+    /// A structural node's position now: its motion, or in a rigid run its rest position carried
+    /// by the prescribed motion (the structural model is never stepped).
+    Vec3 nodePosition(structure::NodeId node) const {
+        const Vec3 x = structure.system.motion(node).position;
+        return rigid ? rigidPosition(x) : x;
+    }
+
+    /// Interface displacement of a rigid run: the skeleton's points turned about the motor axis,
+    /// the body's at rest. It reaches the fluid nodes through the same mapping as a coupled
+    /// run's, so the fin stays joined to the body exactly as a very stiff skeleton keeps it.
+    std::vector<double> rigidDisplacement() const {
+        std::vector<Vec3> d(sources0.size());
+        const std::size_t skeleton = sources0.size() - bodyPoints0.size();
+        for (std::size_t j = 0; j < skeleton; ++j) {
+            d[j] = motorPivot + structure::rotate(rigidTurn, sources0[j] - motorPivot) - sources0[j];
+        }
+        return flatten(d);
+    }
+
+    /// The torque a motor must apply to turn rigid fins against the fluid: the fluid's moment
+    /// about the axis, reversed (the fins' own inertia does no net work over a cycle).
+    double rigidMotorTorque(const panel::StepResult& r) const {
+        double m = 0.0;
+        for (int p = 0; p < panels->panelCount(); ++p) {
+            m += dot(motorAxis, cross(panels->centroid(p) - motorPivot, r.panelForce[static_cast<std::size_t>(p)]));
+        }
+        return -m;
+    }
+
+    /// Moves the panels to `nodes` and solves the fluid at step n (particles frozen).
+    void solveFluid(const std::vector<Vec3>& nodes, double dt, long n, StageTimes& wall, panel::StepResult& result) {
+        panels->setNodePositions(nodes);
+        const std::vector<Vec3> panelVelocity = collocationVelocities(dt, n);
+        auto a = Clock::now();
+        const std::vector<Vec3> external = particleVelocityAtPanels();
+        auto b = Clock::now();
+        wall.particles += seconds(a, b);
+        panel::StepInput in;
+        in.dt = dt;
+        in.freeStream = kase.flow.freeStream;
+        in.panelVelocity = panelVelocity;
+        in.externalVelocity = external;
+        result = panels->solve(in);
+        wall.panels += seconds(b, Clock::now());
     }
 
     const StepRecord& advance() {
@@ -348,33 +535,31 @@ struct CoupledSimulation::Impl {
         // 2.–3. Predictor and coupling iterations. Point forces are reduced to nodal loads with
         // the moment arms of the accepted state, so the fixed-point map S(F(d)) depends on d alone
         // (arms from the latest trial would make it depend on the iteration history).
-        stepFrames = currentFrames();
-        std::vector<double> d = coupling->beginStep(n);
         panel::StepResult result;
         structure::SolveReport report;
         std::vector<Vec3> nodes;
-        for (;;) {
+        CouplingStepRecord rigidRecord;
+        if (rigid) {
+            // A prescribed rigid run: one fluid solve, nothing to iterate.
+            if (kase.motion.kind == model::Motion::Kind::Flap) rigidTurn = structure::axisAngle(motorAxis, laws.flapping(t).value);
+            nodes = fluidNodes(rigidDisplacement());
+            solveFluid(nodes, dt, n, wall, result);
+            rigidRecord.iterations = 1;
+            rigidRecord.converged = true;
+        }
+        stepFrames = currentFrames();
+        orientAddedInertia();
+        std::vector<double> d = rigid ? std::vector<double>{} : coupling->beginStep(n);
+        while (!rigid) {
             auto a = Clock::now();
             nodes = fluidNodes(d);
-            auto b = Clock::now();
-            wall.mapping += seconds(a, b);
-            panels->setNodePositions(nodes);
-            const std::vector<Vec3> panelVelocity = collocationVelocities(dt, n);
-            a = Clock::now();
-            const std::vector<Vec3> external = particleVelocityAtPanels();
-            b = Clock::now();
-            wall.particles += seconds(a, b);
-            panel::StepInput in;
-            in.dt = dt;
-            in.freeStream = kase.flow.freeStream;
-            in.panelVelocity = panelVelocity;
-            in.externalVelocity = external;
-            result = panels->solve(in);
+            wall.mapping += seconds(a, Clock::now());
+            solveFluid(nodes, dt, n, wall, result);
             const auto c = Clock::now();
-            wall.panels += seconds(b, c);
             applyLoads(result);
             const auto e = Clock::now();
             wall.mapping += seconds(c, e);
+            setAddedInertiaReferences(d, t);
             report = sys.trialStep(t);
             const auto f = Clock::now();
             wall.structure += seconds(e, f);
@@ -383,11 +568,11 @@ struct CoupledSimulation::Impl {
             wall.mapping += seconds(f, Clock::now());
             if (coupling->stepFinished()) break;
         }
-        const CouplingStepRecord& crec = coupling->endStep();
+        const CouplingStepRecord& crec = rigid ? rigidRecord : coupling->endStep();
 
         // 4. Accept.
         auto a = Clock::now();
-        sys.acceptStep();
+        if (!rigid) sys.acceptStep();
         wall.structure += seconds(a, Clock::now());
 
         StepRecord rec;
@@ -442,13 +627,13 @@ struct CoupledSimulation::Impl {
         // 6. Record.
         rec.motorAngle = laws.flapping(t).value;
         if (structure.hasMotor) {
-            rec.motorTorque = sys.motorTorque(structure.motor);
+            rec.motorTorque = rigid ? rigidMotorTorque(result) : sys.motorTorque(structure.motor);
             const double halves = surface.mesh.symmetricAboutY0 ? 2.0 : 1.0;
             rec.motorPower = halves * rec.motorTorque * laws.flapping(t).rate;
         }
         rec.bodyZ = structure.heaveFrame ? heave.value : bodyDisplacement().z;
         for (std::size_t k = 0; k < trackedNodes.size(); ++k) {
-            const double dz = sys.motion(trackedNodes[k]).position.z - trackedZ0[k].z + (structure.heaveFrame ? heave.value : 0.0);
+            const double dz = nodePosition(trackedNodes[k]).z - trackedZ0[k].z + (structure.heaveFrame && !rigid ? heave.value : 0.0);
             rec.trackedZ.push_back(dz / kase.geometry.rootChord);
         }
         for (std::size_t k = 0; k < structure.ribs.size(); ++k) rec.ribPitch.push_back(ribPitchNow(structure.ribs[k]) - ribPitch0[k]);

@@ -289,7 +289,10 @@ const CouplingStepRecord& FixedPointCoupling::endStep() {
                               : s.omega;
         s.haveLastStepOmega = true;
     }
-    if (s.settings.scheme == CouplingScheme::IqnIls && s.settings.reuseSteps > 0) {
+    // Only a converged step's secant pairs are kept: those of a step that ran out of
+    // iterations may come from far outside the region where the map is near linear, and
+    // reusing them spoiled the next steps (observed on the manta baseline's first step).
+    if (s.settings.scheme == CouplingScheme::IqnIls && s.settings.reuseSteps > 0 && s.record.converged) {
         Columns c = s.stepColumns();
         if (!c.v.empty()) {
             s.reused.push_front(std::move(c));

@@ -135,6 +135,9 @@ struct StructuralSystem::Impl {
         bool frame = true;
         double mass = 0.0;
         Matrix3d J = Matrix3d::Zero();
+        bool added = false;                                           ///< Has added inertia.
+        Eigen::Matrix<double, 6, 6> addedB = Eigen::Matrix<double, 6, 6>::Zero();
+        Eigen::Matrix<double, 6, 1> addedRef = Eigen::Matrix<double, 6, 1>::Zero();
     };
     struct State {
         VectorXd X, V, A;   ///< Positions (linear slots), velocities, accelerations (6 per node).
@@ -171,6 +174,7 @@ struct StructuralSystem::Impl {
         double w = 1.0;        ///< Weight of F (1 + alpha).
         double cK = 1.0;       ///< Weight of stiffness terms in the Jacobian.
         double loadFactor = 1.0;
+        bool addedInertia = false;  ///< Trial steps: include the coupling's added inertia.
     };
 
     std::vector<Node> nodes;
@@ -430,6 +434,22 @@ struct StructuralSystem::Impl {
                                 rightJacobianInverse(s.X.segment<3>(6 * i + 3));
             for (int r = 0; r < 3; ++r)
                 for (int c = 0; c < 3; ++c) trip->emplace_back(6 * i + 3 + r, 6 * i + 3 + c, Kr(r, c));
+        }
+        if (mode.addedInertia) {
+            for (int i = 0; i < static_cast<int>(nodes.size()); ++i) {
+                const Node& nd = nodes[i];
+                if (!nd.added) continue;
+                I.segment<6>(6 * i) += nd.addedB * (s.A.segment<6>(6 * i) - nd.addedRef);
+                if (!trip) continue;
+                // da/du = cM for translations (and ANCF slopes); for rotations cM times the
+                // inverse right Jacobian, as for the node's own inertia above.
+                Eigen::Matrix<double, 6, 6> T = Eigen::Matrix<double, 6, 6>::Identity();
+                if (nd.frame) T.block<3, 3>(3, 3) = rightJacobianInverse(s.X.segment<3>(6 * i + 3));
+                const Eigen::Matrix<double, 6, 6> K = mode.cM * nd.addedB * T;
+                for (int r = 0; r < 6; ++r)
+                    for (int c = 0; c < 6; ++c)
+                        if (K(r, c) != 0.0) trip->emplace_back(6 * i + r, 6 * i + c, K(r, c));
+            }
         }
         sc.force = std::max(sc.force, infNorm(I));
     }
@@ -1044,6 +1064,7 @@ SolveReport StructuralSystem::trialStep(double t) {
     mode.cM = 1.0 / (beta * h * h);
     mode.cV = gamma / (beta * h);
     mode.w = 1.0 + alpha;
+    mode.addedInertia = true;
     SolveReport r = I.newton(I.trial, mode, I.hhtTol(), &I.acc, h, beta, gamma, alpha, I.steps);
     I.trialPending = true;
     I.trialConverged = r.converged;
@@ -1101,6 +1122,40 @@ NodeMotion StructuralSystem::motion(NodeId node) const {
         mo.slope = fromE(s.X.segment<3>(6 * i + 3));
     }
     return mo;
+}
+
+Vec6 StructuralSystem::acceleration(NodeId node) const {
+    const Impl& I = *impl_;
+    I.checkNode(node, "acceleration");
+    Vec6 a{};
+    for (int k = 0; k < 6; ++k) a[k] = I.current().A[6 * node.index + k];
+    return a;
+}
+
+void StructuralSystem::setAddedInertia(NodeId node, const Mat6& block) {
+    impl_->checkNode(node, "setAddedInertia");
+    auto& nd = impl_->nodes[node.index];
+    for (int r = 0; r < 6; ++r)
+        for (int c = 0; c < 6; ++c) nd.addedB(r, c) = block[6 * r + c];
+    nd.added = nd.addedB.cwiseAbs().maxCoeff() > 0.0;
+}
+
+void StructuralSystem::setAddedInertiaReference(NodeId node, const Vec6& acceleration) {
+    impl_->checkNode(node, "setAddedInertiaReference");
+    auto& nd = impl_->nodes[node.index];
+    for (int k = 0; k < 6; ++k) nd.addedRef[k] = acceleration[k];
+}
+
+Vec3 StructuralSystem::newmarkAcceleration(NodeId node, const Vec3& position, double t) const {
+    const Impl& I = *impl_;
+    I.checkNode(node, "newmarkAcceleration");
+    const double h = t - I.acc.t;
+    if (!(h > 0.0)) throw std::invalid_argument("newmarkAcceleration: t must exceed the accepted time");
+    const double alpha = I.hht.alpha;
+    const double beta = 0.25 * (1.0 - alpha) * (1.0 - alpha);
+    const int i = 6 * node.index;
+    const Vector3d u = toE(position) - I.acc.X.segment<3>(i);
+    return fromE(Vector3d((u - h * I.acc.V.segment<3>(i) - h * h * (0.5 - beta) * I.acc.A.segment<3>(i)) / (beta * h * h)));
 }
 
 std::vector<NodeMotion> StructuralSystem::interfaceMotion() const {

@@ -70,6 +70,7 @@ model::Structure structure(const json& s) {
         out.motor = model::Motor{m["node"], normalized(vec3(m["axis"])), m["body"]};
     }
     out.bodyFreedom = s["bodyFreedom"] == "free-z" ? model::Structure::BodyFreedom::FreeZ : model::Structure::BodyFreedom::Fixed;
+    out.rigid = s["rigid"];
     out.stiffnessFactor = s["stiffnessFactor"];
     out.finMassScale = s["finMassScale"];
     out.bodyMassScale = s["bodyMassScale"];
@@ -132,6 +133,7 @@ model::Numerics numerics(const json& n) {
     out.coupling.omegaMax = c["omegaMax"];
     out.coupling.iqnReuseSteps = c["iqnReuseSteps"];
     out.coupling.iqnFilter = c["iqnFilter"];
+    out.coupling.addedMass = c["addedMass"];
     out.coupling.onNonConvergence = c["onNonConvergence"] == "fail" ? model::Coupling::OnNonConvergence::Fail
                                                                      : model::Coupling::OnNonConvergence::Warn;
     out.hhtAlpha = n["hhtAlpha"];

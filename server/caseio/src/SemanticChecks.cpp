@@ -143,6 +143,9 @@ private:
         if (s["bodyFreedom"] == "free-z" && bodies.empty()) {
             fail("/structure/bodyFreedom", "found \"free-z\" but the case has no rigid body to free; add one to /structure/rigidBodies");
         }
+        if (s["rigid"] == true && s["bodyFreedom"] == "free-z") {
+            fail("/structure/rigid", "found true with /structure/bodyFreedom \"free-z\"; a prescribed rigid run needs a fixed body (set bodyFreedom to \"fixed\" or rigid to false)");
+        }
         if (s["beams"].empty() && s["plates"].empty()) {
             fail("/structure", "the structure has no beam, cable or plate to carry the fluid loads");
         }

@@ -35,12 +35,16 @@ TEST(CaseParser, MantaBaselineMatchesSpec81) {
     EXPECT_EQ(c.structure.beams[3].nodes.front(), 2);
     EXPECT_EQ(c.structure.beams[3].nodes.back(), 27);
     EXPECT_EQ(c.structure.bodyFreedom, mantafsi::model::Structure::BodyFreedom::Fixed);
+    EXPECT_FALSE(c.structure.rigid) << "a flexible run unless the case asks for the rigid reference";
     ASSERT_TRUE(c.structure.motor.has_value());
     EXPECT_EQ(c.structure.motor->node, 1);
     EXPECT_NEAR(c.motion.amplitude, M_PI / 6.0, 1e-15);
     EXPECT_DOUBLE_EQ(c.endTime(), 4.0);
     EXPECT_EQ(c.stepCount(), 160);
-    EXPECT_EQ(c.numerics.coupling.scheme, mantafsi::model::Coupling::Scheme::Aitken);
+    // SPEC §8.1 names Aitken (omega0 0.1); with the table's fin masses it does not converge
+    // (added-mass ratio ~1e2-1e3), so the preset runs IQN-ILS with the added-mass preconditioner.
+    EXPECT_EQ(c.numerics.coupling.scheme, mantafsi::model::Coupling::Scheme::IqnIls);
+    EXPECT_DOUBLE_EQ(c.numerics.coupling.addedMass, 1.0);
     EXPECT_DOUBLE_EQ(c.numerics.coupling.omega0, 0.1);
     EXPECT_DOUBLE_EQ(c.numerics.hhtAlpha, -0.3);
     EXPECT_EQ(c.numerics.newtonMaxIterations, 50);

@@ -140,3 +140,40 @@ TEST(StructuralSystem, SphericalWeldAndAncfLinksHoldUnderDynamics) {
 
 }  // namespace
 }  // namespace mantafsi::structure
+
+namespace mantafsi::structure {
+namespace {
+
+// The coupling's added inertia B (a − a_ref): with a_ref equal to the trial's own acceleration
+// the step is the plain one; with a_ref = 0 the tip responds as if heavier; the Newmark
+// acceleration of a given position is the one the trial reports.
+TEST(StructuralSystem, AddedInertiaCancelsAtItsReferenceAndSlowsTheNodeOtherwise) {
+    const auto run = [](bool added, bool atReference, Vec3* acceleration) {
+        std::vector<NodeId> n;
+        StructuralSystem s = cantilever(n);
+        s.setIntegrator({});
+        s.setNodalForce(n.back(), {0.0, 0.0, -100.0});
+        s.trialStep(1e-3);
+        const Vec6 plain = s.acceleration(n.back());
+        if (acceleration) *acceleration = s.newmarkAcceleration(n.back(), s.motion(n.back()).position, 1e-3);
+        if (!added) return std::pair{s.motion(n.back()).position.z, plain[2]};
+        Mat6 b{};
+        b[2 * 6 + 2] = 50.0;  // 50 kg normal to the beam, far more than the beam's own mass
+        s.setAddedInertia(n.back(), b);
+        s.setAddedInertiaReference(n.back(), atReference ? plain : Vec6{});
+        s.trialStep(1e-3);
+        return std::pair{s.motion(n.back()).position.z, s.acceleration(n.back())[2]};
+    };
+    Vec3 newmark;
+    const auto [zPlain, aPlain] = run(false, false, &newmark);
+    EXPECT_NEAR(newmark.z, aPlain, 1e-9 * std::abs(aPlain)) << "the Newmark relation of the trial";
+    const auto [zRef, aRef] = run(true, true, nullptr);
+    EXPECT_NEAR(zRef, zPlain, 1e-9 * std::abs(zPlain) + 1e-14);
+    EXPECT_NEAR(aRef, aPlain, 1e-6 * std::abs(aPlain));
+    const auto [zHeavy, aHeavy] = run(true, false, nullptr);
+    EXPECT_LT(std::abs(aHeavy), 0.5 * std::abs(aPlain)) << "50 kg more at the tip";
+    EXPECT_LT(std::abs(zHeavy), std::abs(zPlain));
+}
+
+}  // namespace
+}  // namespace mantafsi::structure

@@ -1,4 +1,6 @@
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -104,4 +106,104 @@ TEST(CoupledSimulation, HeathcoteWingStepsConvergeInTheCouplingAndInNewton) {
         EXPECT_TRUE(std::isfinite(r.force.z));
         EXPECT_LT(std::abs(r.force.z), 100.0) << "step " << r.step << ": the root heave drives a few newtons";
     }
+}
+
+// The interface added-mass preconditioner acts on (trial acceleration − Newmark acceleration of
+// the iterate), which vanishes at convergence: with and without it the smoke case converges to
+// the same loads and deflections. The two differ only by what the coupling tolerance leaves,
+// so the difference falls with the tolerance (relative residual 1e-6, then 1e-9).
+TEST(CoupledSimulation, AddedMassPreconditionerChangesTheIterationsNotTheSolution) {
+    const auto maxDifference = [](double tolerance) {
+        model::Case plain = smokeCase(0.2);
+        plain.numerics.coupling.scheme = model::Coupling::Scheme::IqnIls;
+        plain.numerics.coupling.iqnReuseSteps = 0;
+        plain.numerics.coupling.tolerance = tolerance;
+        plain.numerics.coupling.maxIterations = 80;
+        model::Case added = plain;
+        added.numerics.coupling.addedMass = 1.0;
+        const auto a = run(plain);
+        const auto b = run(added);
+        EXPECT_EQ(a.size(), b.size());
+        double force = 0.0, tip = 0.0;
+        for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k) {
+            EXPECT_TRUE(a[k].fsiConverged && b[k].fsiConverged) << "step " << k + 1 << ", tolerance " << tolerance;
+            force = std::max(force, norm(a[k].force - b[k].force) / norm(a[k].force));
+            for (std::size_t p = 0; p < std::min(a[k].trackedZ.size(), b[k].trackedZ.size()); ++p)
+                tip = std::max(tip, std::abs(a[k].trackedZ[p] - b[k].trackedZ[p]) / (std::abs(a[k].trackedZ[p]) + 1e-6));
+        }
+        std::printf("added mass on/off, coupling tolerance %.0e: max relative difference force %.3g, tracked z %.3g\n",
+                    tolerance, force, tip);
+        return std::pair{force, tip};
+    };
+    const auto [f6, z6] = maxDifference(1e-6);
+    const auto [f9, z9] = maxDifference(1e-9);
+    EXPECT_LT(f6, 1e-4);
+    EXPECT_LT(z6, 1e-5);
+    // A thousand times tighter, the difference falls at least a hundredfold (observed: force
+    // 2.6e-5 -> 1.1e-7, tracked z 5.7e-6 -> 3.7e-9): it is the coupling's leftover, not a bias.
+    EXPECT_LT(f9, 1e-2 * f6);
+    EXPECT_LT(z9, 1e-2 * z6);
+}
+
+// The manta-bot baseline with the fin masses of SPEC §8.1 (~1e2-1e3 times lighter than the
+// water they move): its preset couples with IQN-ILS and the added-mass preconditioner, and the
+// steps after the impulsive start of the reference start-up law converge. (Plain Aitken or
+// IQN-ILS stall or diverge from the first step.)
+TEST(CoupledSimulation, MantaBaselineWithTheRealFinMassesConverges) {
+    const model::Case c = presetCase("manta-baseline", 3 * 0.025);
+    const auto steps = run(c);
+    ASSERT_EQ(steps.size(), 3u);
+    for (std::size_t k = 1; k < steps.size(); ++k) {
+        EXPECT_TRUE(steps[k].fsiConverged) << "step " << k + 1;
+        EXPECT_LE(steps[k].fsiIterations, 25) << "step " << k + 1;
+        EXPECT_TRUE(std::isfinite(steps[k].force.z));
+        EXPECT_LT(std::abs(steps[k].force.z), 1e4) << "step " << k + 1;
+    }
+}
+
+// Issue 5 sanity check: with a very stiff skeleton the coupled run is the prescribed rigid-motion
+// run (structure.rigid: the skeleton turned about the motor axis by φ(t), mapped to the panels
+// through the same interface, no structural solve). The start-up is the one from rest: the
+// reference law's impulsive start (φ̇(0) ≠ 0 with the fins at rest) rings the flexible
+// skeleton, a transient the rigid run cannot have. The difference falls like 1/K_e, the
+// skeleton's deflection: under 1 % of the RMS force at K_e = 10⁴ (the schema's maximum) and
+// at most a third of the K_e = 10³ figure.
+TEST(CoupledSimulation, StiffStructureMatchesThePrescribedRigidRun) {
+    const auto base = [] {
+        model::Case c = smokeCase(1.0);
+        c.motion.startup = model::Motion::Startup::FromRest;
+        c.numerics.coupling.tolerance = 1e-6;
+        c.numerics.coupling.maxIterations = 60;
+        return c;
+    };
+    model::Case rigid = base();
+    rigid.structure.rigid = true;
+    const auto r = run(rigid);
+    const auto difference = [&](double stiffness) {
+        model::Case stiff = base();
+        stiff.structure.stiffnessFactor = stiffness;
+        const auto a = run(stiff);
+        EXPECT_EQ(a.size(), r.size());
+        double diff2 = 0.0, ref2 = 0.0, power2 = 0.0, powerRef2 = 0.0, tip = 0.0;
+        for (std::size_t k = 0; k < std::min(a.size(), r.size()); ++k) {
+            EXPECT_TRUE(a[k].fsiConverged) << "K_e " << stiffness << ", step " << k + 1;
+            diff2 += norm2(a[k].force - r[k].force);
+            ref2 += norm2(r[k].force);
+            power2 += std::pow(a[k].inputPower - r[k].inputPower, 2);
+            powerRef2 += std::pow(r[k].inputPower, 2);
+            tip = std::max(tip, std::abs(a[k].trackedZ.back() - r[k].trackedZ.back()));
+        }
+        const double force = std::sqrt(diff2 / ref2), power = std::sqrt(power2 / powerRef2);
+        std::printf("K_e %.0e vs rigid: relative RMS difference force %.3g, input power %.3g; max tip difference %.3g c\n",
+                    stiffness, force, power, tip);
+        return std::array{force, power, tip};
+    };
+    for (const auto& s : r) EXPECT_EQ(s.fsiIterations, 1) << "a rigid run solves the panels once per step";
+    EXPECT_GT(std::abs(r[r.size() / 2].trackedZ.back()), 0.05) << "the rigid fin does flap";
+    const auto k3 = difference(1e3);
+    const auto k4 = difference(1e4);
+    EXPECT_LT(k4[0], 0.01);
+    EXPECT_LT(k4[1], 0.01);
+    EXPECT_LT(k4[2], 1e-3 * std::abs(r[r.size() / 2].trackedZ.back()));
+    for (int q = 0; q < 3; ++q) EXPECT_LT(k4[q], k3[q] / 3.0) << "quantity " << q << " converges with the stiffness";
 }

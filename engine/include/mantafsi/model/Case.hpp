@@ -106,6 +106,7 @@ struct Structure {
     std::optional<Motor> motor;
     enum class BodyFreedom { Fixed, FreeZ };
     BodyFreedom bodyFreedom = BodyFreedom::Fixed; ///< Body clamped, or free to translate in z only.
+    bool rigid = false;                 ///< Prescribed rigid motion of the fins (reference run), no structural solve.
     Real stiffnessFactor = 1.0;         ///< K_e: multiplies every Young's modulus.
     Real finMassScale = 1.0;            ///< Multiplies the density (mass) of every flexible element.
     Real bodyMassScale = 1.0;           ///< Multiplies the rigid bodies' mass and inertia.
@@ -169,6 +170,9 @@ struct Coupling {
     Real omegaMax = 1.0;                ///< Cap on |ω|.
     int iqnReuseSteps = 8;              ///< Past time steps reused by IQN-ILS.
     Real iqnFilter = 1.0e-8;            ///< QR filter threshold (relative).
+    /// Interface added-mass preconditioner: factor on the strip-theory added mass the
+    /// structure's trial steps carry (0 = off). Changes the iterations, not the solution.
+    Real addedMass = 0.0;
     OnNonConvergence onNonConvergence = OnNonConvergence::Warn;
 };
 

@@ -45,6 +45,10 @@ struct ConstraintId {
 
 /// Symmetric 3x3 tensor stored row-major (kg m^2 for inertia).
 using Mat3 = std::array<double, 9>;
+/// Row-major 6 x 6 block on a node's (translation, rotation) coordinates.
+using Mat6 = std::array<double, 36>;
+/// A node's (translation, rotation) coordinate vector.
+using Vec6 = std::array<double, 6>;
 
 /// Rigid body (also usable as a massive 6-DOF node).
 struct RigidBodyParams {
@@ -233,6 +237,24 @@ public:
     int constraintEquationCount() const;
     /// Motion of a node (latest trial if pending, else accepted).
     NodeMotion motion(NodeId node) const;
+    /// Acceleration coordinates of a node (latest trial if pending, else accepted): linear
+    /// acceleration (inertial frame, m/s²), then for frame nodes the angular acceleration in the
+    /// body frame (rad/s²), for ANCF nodes the slope's second derivative.
+    Vec6 acceleration(NodeId node) const;
+
+    /// Interface added inertia, a preconditioner of partitioned coupling (not physical mass):
+    /// trial steps add B (a − a_ref) to the node's inertial forces, with a its acceleration
+    /// coordinates (see acceleration()) and a_ref set by setAddedInertiaReference(). A coupling
+    /// loop that sets a_ref to the converged a changes nothing in the equations, but each
+    /// structural trial then sees the added mass of the fluid it displaces. B: symmetric
+    /// positive semi-definite, kg / kg m / kg m². No gravity, damping or gyroscopic terms.
+    void setAddedInertia(NodeId node, const Mat6& block);
+    /// The reference acceleration a_ref of a node's added inertia (default: zero).
+    void setAddedInertiaReference(NodeId node, const Vec6& acceleration);
+    /// The linear acceleration (inertial, m/s²) the HHT-Newmark kinematics of a trial step to
+    /// time t give a node whose position at t is `position`, from the accepted state: the same
+    /// relation the trial uses, so a coupling can write accelerations as functions of positions.
+    Vec3 newmarkAcceleration(NodeId node, const Vec3& position, double t) const;
     /// Motion of every interface node, in interfaceNodes() order.
     std::vector<NodeMotion> interfaceMotion() const;
     /// Sets the loads of every interface node (interfaceNodes() order; inertial frame, N and N m).

@@ -155,8 +155,7 @@ struct CoupledSimulation::Impl {
         rigid = c.structure.rigid;
         if (rigid && c.structure.motor) {
             motorAxis = c.structure.motor->axis;
-            for (const auto& nd : c.structure.nodes)
-                if (nd.id == c.structure.motor->node) motorPivot = nd.position;
+            motorPivot = structure.system.motion(structure.nodeOf.at(c.structure.motor->node)).position;
         }
         if (!rigid && c.numerics.coupling.addedMass > 0.0) buildAddedInertia(c.numerics.coupling.addedMass);
         buildReference();
@@ -269,17 +268,18 @@ struct CoupledSimulation::Impl {
             it->second.first = std::min(it->second.first, nodes0[static_cast<std::size_t>(i)].x);
             it->second.second = std::max(it->second.second, nodes0[static_cast<std::size_t>(i)].x);
         }
-        std::vector<double> mass(candidates.size(), 0.0);
-        double bodyMass = 0.0;
-        for (int i : wetted) {
-            const auto& c = chordAt[stationKey(i)];
+        const auto nodeMass = [&](int i) {
+            const auto& c = chordAt.at(stationKey(i));
             // Both surfaces are meshed: the planform area is half the wetted area.
-            const double m = factor * kase.flow.density * std::numbers::pi / 4.0 * std::max(0.0, c.second - c.first) * 0.5 *
-                             area[static_cast<std::size_t>(i)];
-            if (std::find(bodyNodes.begin(), bodyNodes.end(), i) != bodyNodes.end()) {
-                bodyMass += m;  // body panels move with the (rigid, heaving) body
-                continue;
-            }
+            return factor * kase.flow.density * std::numbers::pi / 4.0 * std::max(0.0, c.second - c.first) * 0.5 *
+                   area[static_cast<std::size_t>(i)];
+        };
+        double bodyMass = 0.0;  // body panels move with the (rigid, heaving) body
+        if (freeBody)
+            for (int i : bodyNodes) bodyMass += nodeMass(i);
+        std::vector<double> mass(candidates.size(), 0.0);
+        for (int i : finNodes) {
+            const double m = nodeMass(i);
             // The nearest node takes it: the RBF weights, exact for forces, are signed and
             // large with a wide support, and clipping them would not conserve the mass.
             const Vec3& x = nodes0[static_cast<std::size_t>(i)];
@@ -468,10 +468,11 @@ struct CoupledSimulation::Impl {
         return surface.mesh.trailingEdge.empty() ? 0.05 * kase.geometry.rootChord : sum / static_cast<double>(surface.mesh.trailingEdge.size());
     }
 
+    /// A rest position turned about the motor axis by this step's angle (rigid run).
+    Vec3 turnedAboutMotor(const Vec3& x0) const { return motorPivot + structure::rotate(rigidTurn, x0 - motorPivot); }
+
     /// Position now of a fin point at rest position x0 in a rigid run.
-    Vec3 rigidPosition(const Vec3& x0) const {
-        return motorPivot + structure::rotate(rigidTurn, x0 - motorPivot) + Vec3{0.0, 0.0, heaveNow};
-    }
+    Vec3 rigidPosition(const Vec3& x0) const { return turnedAboutMotor(x0) + Vec3{0.0, 0.0, heaveNow}; }
 
     /// A structural node's position now: its motion, or in a rigid run its rest position carried
     /// by the prescribed motion (the structural model is never stepped).
@@ -487,7 +488,7 @@ struct CoupledSimulation::Impl {
         std::vector<Vec3> d(sources0.size());
         const std::size_t skeleton = sources0.size() - bodyPoints0.size();
         for (std::size_t j = 0; j < skeleton; ++j) {
-            d[j] = motorPivot + structure::rotate(rigidTurn, sources0[j] - motorPivot) - sources0[j];
+            d[j] = turnedAboutMotor(sources0[j]) - sources0[j];
         }
         return flatten(d);
     }
@@ -519,6 +520,31 @@ struct CoupledSimulation::Impl {
         wall.panels += seconds(b, Clock::now());
     }
 
+    /// The coupling iterations of step n to time t (SPEC section 11, 2.-3.): the fluid at the
+    /// iterate d, its loads on the structure, an HHT trial, the update of d, until it converges.
+    void iterateCoupling(long n, double t, double dt, StageTimes& wall, std::vector<Vec3>& nodes, panel::StepResult& result,
+                         structure::SolveReport& report) {
+        auto& sys = structure.system;
+        std::vector<double> d = coupling->beginStep(n);
+        do {
+            auto a = Clock::now();
+            nodes = fluidNodes(d);
+            wall.mapping += seconds(a, Clock::now());
+            solveFluid(nodes, dt, n, wall, result);
+            const auto c = Clock::now();
+            applyLoads(result);
+            const auto e = Clock::now();
+            wall.mapping += seconds(c, e);
+            setAddedInertiaReferences(d, t);
+            report = sys.trialStep(t);
+            const auto f = Clock::now();
+            wall.structure += seconds(e, f);
+            const std::vector<double> dTilde = structureDisplacement();
+            d = coupling->iterate(d, dTilde);
+            wall.mapping += seconds(f, Clock::now());
+        } while (!coupling->stepFinished());
+    }
+
     const StepRecord& advance() {
         const auto t0 = Clock::now();
         StageTimes wall;
@@ -546,27 +572,10 @@ struct CoupledSimulation::Impl {
             solveFluid(nodes, dt, n, wall, result);
             rigidRecord.iterations = 1;
             rigidRecord.converged = true;
-        }
-        stepFrames = currentFrames();
-        orientAddedInertia();
-        std::vector<double> d = rigid ? std::vector<double>{} : coupling->beginStep(n);
-        while (!rigid) {
-            auto a = Clock::now();
-            nodes = fluidNodes(d);
-            wall.mapping += seconds(a, Clock::now());
-            solveFluid(nodes, dt, n, wall, result);
-            const auto c = Clock::now();
-            applyLoads(result);
-            const auto e = Clock::now();
-            wall.mapping += seconds(c, e);
-            setAddedInertiaReferences(d, t);
-            report = sys.trialStep(t);
-            const auto f = Clock::now();
-            wall.structure += seconds(e, f);
-            const std::vector<double> dTilde = structureDisplacement();
-            d = coupling->iterate(d, dTilde);
-            wall.mapping += seconds(f, Clock::now());
-            if (coupling->stepFinished()) break;
+        } else {
+            stepFrames = currentFrames();
+            orientAddedInertia();
+            iterateCoupling(n, t, dt, wall, nodes, result, report);
         }
         const CouplingStepRecord& crec = rigid ? rigidRecord : coupling->endStep();
 

@@ -525,8 +525,8 @@ struct CoupledSimulation::Impl {
     void iterateCoupling(long n, double t, double dt, StageTimes& wall, std::vector<Vec3>& nodes, panel::StepResult& result,
                          structure::SolveReport& report) {
         auto& sys = structure.system;
-        std::vector<double> d = coupling->beginStep(n);
-        do {
+        // One evaluation of S(F(d)): the fluid at d, its loads, an HHT trial; returns d~.
+        const auto evaluate = [&](const std::vector<double>& d) {
             auto a = Clock::now();
             nodes = fluidNodes(d);
             wall.mapping += seconds(a, Clock::now());
@@ -539,10 +539,19 @@ struct CoupledSimulation::Impl {
             report = sys.trialStep(t);
             const auto f = Clock::now();
             wall.structure += seconds(e, f);
-            const std::vector<double> dTilde = structureDisplacement();
-            d = coupling->iterate(d, dTilde);
+            std::vector<double> dTilde = structureDisplacement();
             wall.mapping += seconds(f, Clock::now());
+            return dTilde;
+        };
+        std::vector<double> d = coupling->beginStep(n);
+        do {
+            const std::vector<double> dTilde = evaluate(d);
+            d = coupling->iterate(d, dTilde);
         } while (!coupling->stepFinished());
+        // A step that ran out of iterations keeps its best iterate, not its last: IQN-ILS can
+        // wander off late in a hard step, and accepting a far-off last iterate started the
+        // cascade that failed the manta baseline a step later.
+        if (coupling->needsReevaluation()) coupling->acceptReevaluation(evaluate(coupling->bestIterate()));
     }
 
     const StepRecord& advance() {

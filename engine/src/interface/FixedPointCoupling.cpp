@@ -37,6 +37,9 @@ struct FixedPointCoupling::Impl {
     bool finished = false;
     bool converged = false;
     Vector acceptedThisStep;
+    Vector bestInput;  // d^k of the least residual in this step
+    double bestResidual = 0.0;
+    bool reevaluate = false;
     // Aitken state.
     Vector previousResidual;
     double omega = 0.0;
@@ -151,6 +154,7 @@ std::vector<double> FixedPointCoupling::beginStep(long step) {
     s.residuals.clear();
     s.dTildes.clear();
     s.previousResidual.resize(0);
+    s.reevaluate = false;
 
     const auto& a = s.accepted;
     Vector d0;
@@ -190,6 +194,11 @@ std::vector<double> FixedPointCoupling::iterate(std::span<const double> dSpan,
         dNorm > 0.0 ? rNorm / dNorm : (rNorm == 0.0 ? 0.0 : INFINITY));
     s.converged = rNorm <= cfg.absoluteTolerance || rNorm <= cfg.relativeTolerance * dNorm;
     s.record.converged = s.converged;
+    if (k == 0 || rNorm < s.bestResidual) {
+        s.bestResidual = rNorm;
+        s.bestInput = d;
+        s.record.bestIteration = k;
+    }
     if (k == 0) {
         s.firstResidual = rNorm;
     } else if (cfg.divergenceRatio > 0.0 && rNorm > cfg.divergenceRatio * s.firstResidual) {
@@ -221,6 +230,10 @@ std::vector<double> FixedPointCoupling::iterate(std::span<const double> dSpan,
            << " m / " << cfg.relativeTolerance << " relative";
         if (cfg.policy == NonConvergencePolicy::Fail) {
             throw NumericalError(FailureKind::CouplingDiverged, os.str(), s.record.step, k);
+        }
+        if (s.record.bestIteration != k) {
+            os << "; accepting iteration " << s.record.bestIteration + 1 << ", residual " << s.bestResidual << " m";
+            s.reevaluate = true;
         }
         s.record.warning = os.str();
         return finish();
@@ -272,6 +285,33 @@ std::vector<double> FixedPointCoupling::iterate(std::span<const double> dSpan,
 bool FixedPointCoupling::converged() const { return impl_->converged; }
 
 bool FixedPointCoupling::stepFinished() const { return impl_->finished; }
+
+bool FixedPointCoupling::needsReevaluation() const { return impl_->finished && impl_->reevaluate; }
+
+std::vector<double> FixedPointCoupling::bestIterate() const {
+    const Vector& b = impl_->bestInput;
+    return {b.data(), b.data() + b.size()};
+}
+
+void FixedPointCoupling::acceptReevaluation(std::span<const double> dTildeSpan) {
+    Impl& s = *impl_;
+    MANTAFSI_ASSERT(s.finished && s.reevaluate, "acceptReevaluation without a pending re-evaluation (step "
+                                                    << s.record.step << ")");
+    MANTAFSI_ASSERT(static_cast<int>(dTildeSpan.size()) == s.size, "d~ " << dTildeSpan.size() << ", size " << s.size);
+    const Vector dTilde = Eigen::Map<const Vector>(dTildeSpan.data(), s.size);
+    if (!dTilde.allFinite()) {
+        throw NumericalError(FailureKind::NonFinite,
+                             "coupling: the structure returned a non-finite interface displacement",
+                             s.record.step, s.record.iterations);
+    }
+    const double rNorm = rms(dTilde - s.bestInput);
+    const double dNorm = rms(dTilde);
+    s.record.iterations += 1;
+    s.record.residualNorms.push_back(rNorm);
+    s.record.relativeResidualNorms.push_back(dNorm > 0.0 ? rNorm / dNorm : (rNorm == 0.0 ? 0.0 : INFINITY));
+    s.acceptedThisStep = dTilde;
+    s.reevaluate = false;
+}
 
 const CouplingStepRecord& FixedPointCoupling::endStep() {
     Impl& s = *impl_;

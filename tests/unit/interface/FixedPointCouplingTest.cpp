@@ -150,12 +150,18 @@ TEST(FixedPointCoupling, ConvergesOnAbsoluteOrRelativeResidual) {
     EXPECT_TRUE(a.converged());
 }
 
-TEST(FixedPointCoupling, NonConvergencePolicyWarnsOrFails) {
+// Constant relaxation by omega, at most maxIterations per step, accepting at the cap.
+CouplingSettings cappedRelaxation(double omega, int maxIterations) {
     CouplingSettings cfg;
     cfg.scheme = CouplingScheme::ConstantRelaxation;
-    cfg.omega0 = 0.01;
-    cfg.maxIterations = 5;
+    cfg.omega0 = omega;
+    cfg.maxIterations = maxIterations;
     cfg.policy = NonConvergencePolicy::Warn;
+    return cfg;
+}
+
+TEST(FixedPointCoupling, NonConvergencePolicyWarnsOrFails) {
+    CouplingSettings cfg = cappedRelaxation(0.01, 5);
     FixedPointCoupling warn(1, cfg);
     const auto rec = runStep(warn, 3, affine(0.0, 1.0));
     EXPECT_EQ(rec.iterations, 5);
@@ -172,6 +178,38 @@ TEST(FixedPointCoupling, NonConvergencePolicyWarnsOrFails) {
         EXPECT_EQ(e.step(), 7);
         EXPECT_EQ(e.iteration(), 4);
     }
+}
+
+TEST(FixedPointCoupling, CappedStepAcceptsItsBestIterate) {
+    // Constant relaxation with omega 1.5 on d -> -0.5 d + 1 (fixed point 2/3): the iteration
+    // factor 1 + 1.5 (-1.5) = -1.25 makes every residual larger than the one before, so the best
+    // iterate is the predictor d^0 = 0 with residual 1.
+    FixedPointCoupling c(1, cappedRelaxation(1.5, 6));
+    const Map s = affine(-0.5, 1.0);
+    std::vector<double> d = c.beginStep(1);
+    for (;;) {
+        d = c.iterate(d, s(d));
+        if (c.stepFinished()) break;
+    }
+    ASSERT_TRUE(c.needsReevaluation());
+    EXPECT_EQ(c.record().bestIteration, 0);
+    const std::vector<double> best = c.bestIterate();
+    ASSERT_EQ(best.size(), 1u);
+    EXPECT_EQ(best[0], 0.0);
+    c.acceptReevaluation(s(best));
+    EXPECT_FALSE(c.needsReevaluation());
+    const CouplingStepRecord rec = c.endStep();
+    EXPECT_EQ(rec.iterations, 7);
+    EXPECT_DOUBLE_EQ(rec.residualNorms.back(), 1.0);
+    EXPECT_NE(rec.warning.find("accepting iteration 1"), std::string::npos) << rec.warning;
+    // The accepted d~ = S(0) = 1 seeds the next step's linear predictor: 2 * 1 - 0.
+    EXPECT_DOUBLE_EQ(c.beginStep(2)[0], 2.0);
+
+    // A capped step whose last iterate is its best needs no re-evaluation.
+    FixedPointCoupling monotone(1, cappedRelaxation(0.01, 6));
+    runStep(monotone, 1, affine(0.0, 1.0));
+    EXPECT_FALSE(monotone.needsReevaluation());
+    EXPECT_EQ(monotone.record().bestIteration, 5);
 }
 
 TEST(FixedPointCoupling, DivergenceAndNonFiniteValuesThrow) {

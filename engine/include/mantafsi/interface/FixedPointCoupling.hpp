@@ -44,7 +44,10 @@ enum class AitkenStart {
 
 /// What happens when a step reaches maxIterations without converging.
 enum class NonConvergencePolicy {
-    Warn,  ///< Accept d~ of the last iteration, flag the step record, carry on.
+    /// Accept the best iterate (the d^k of least residual), flag the step record, carry on.
+    /// When that is not the last iterate the caller evaluates S(F(d)) once more at
+    /// bestIterate() (the map is deterministic) and hands the result to acceptReevaluation().
+    Warn,
     Fail,  ///< Throw NumericalError(FailureKind::CouplingDiverged) with step and iteration.
 };
 
@@ -86,6 +89,7 @@ struct CouplingStepRecord {
     int quasiNewtonColumns = 0;  ///< IQN-ILS: columns used in the last least-squares solve.
     int filteredColumns = 0;     ///< IQN-ILS: columns the QR filter removed in this step (total).
     std::string warning;         ///< Non-empty when the step was accepted unconverged.
+    int bestIteration = 0;       ///< 0-based iteration of the least residual (what a capped step accepts).
 };
 
 /// Drives the coupling iterations of one time step after another:
@@ -121,6 +125,15 @@ public:
     bool converged() const;
     /// Whether the step is over (converged, explicit pass, or cap reached under policy Warn).
     bool stepFinished() const;
+    /// True when the step ended at the cap under policy Warn and an earlier iterate had a
+    /// smaller residual than the last: the run must re-evaluate at bestIterate() before it
+    /// accepts, so that the structure's state is the one of the best iterate.
+    bool needsReevaluation() const;
+    /// d^k of the least residual in this step.
+    std::vector<double> bestIterate() const;
+    /// Takes d~ = S(F(bestIterate())) of the re-evaluation and makes it the accepted d~; the
+    /// evaluation is counted in the record.
+    void acceptReevaluation(std::span<const double> dTilde);
     /// Ends the step: stores the accepted d~ for the predictor (and IQN-ILS columns for reuse).
     const CouplingStepRecord& endStep();
     /// Record of the current (or, after endStep, the last) step.

@@ -546,7 +546,9 @@ struct CoupledSimulation::Impl {
         std::vector<double> d = coupling->beginStep(n);
         do {
             const std::vector<double> dTilde = evaluate(d);
+            const auto a = Clock::now();
             d = coupling->iterate(d, dTilde);
+            wall.mapping += seconds(a, Clock::now());
         } while (!coupling->stepFinished());
         // A step that ran out of iterations keeps its best iterate, not its last: IQN-ILS can
         // wander off late in a hard step, and accepting a far-off last iterate started the

@@ -6,6 +6,7 @@
 #include <deque>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "mantafsi/core/Error.hpp"
 
@@ -38,7 +39,6 @@ struct FixedPointCoupling::Impl {
     bool converged = false;
     Vector acceptedThisStep;
     Vector bestInput;  // d^k of the least residual in this step
-    double bestResidual = 0.0;
     bool reevaluate = false;
     // Aitken state.
     Vector previousResidual;
@@ -50,6 +50,24 @@ struct FixedPointCoupling::Impl {
     std::vector<Vector> dTildes;
     std::deque<Columns> reused;
     double firstResidual = 0.0;
+
+    // Checks d~ and counts one evaluation of S(F(d)), residual r = d~ - d, in the record;
+    // returns |r| and |d~| (RMS).
+    std::pair<double, double> recordEvaluation(const Vector& r, const Vector& dTilde) {
+        if (!dTilde.allFinite()) {
+            throw NumericalError(FailureKind::NonFinite,
+                                 "coupling: the structure returned a non-finite interface displacement",
+                                 record.step, record.iterations);
+        }
+        const double rNorm = rms(r);
+        const double dNorm = rms(dTilde);
+        record.iterations += 1;
+        record.residualNorms.push_back(rNorm);
+        record.relativeResidualNorms.push_back(dNorm > 0.0 ? rNorm / dNorm : (rNorm == 0.0 ? 0.0 : INFINITY));
+        return {rNorm, dNorm};
+    }
+
+    double bestResidual() const { return record.residualNorms[static_cast<std::size_t>(record.bestIteration)]; }
 
     Columns stepColumns() const {
         Columns c;
@@ -180,22 +198,11 @@ std::vector<double> FixedPointCoupling::iterate(std::span<const double> dSpan,
     const Vector d = Eigen::Map<const Vector>(dSpan.data(), s.size);
     const Vector dTilde = Eigen::Map<const Vector>(dTildeSpan.data(), s.size);
     const int k = s.record.iterations;
-    if (!dTilde.allFinite()) {
-        throw NumericalError(FailureKind::NonFinite,
-                             "coupling: the structure returned a non-finite interface displacement",
-                             s.record.step, k);
-    }
     const Vector r = dTilde - d;
-    const double rNorm = rms(r);
-    const double dNorm = rms(dTilde);
-    s.record.iterations = k + 1;
-    s.record.residualNorms.push_back(rNorm);
-    s.record.relativeResidualNorms.push_back(
-        dNorm > 0.0 ? rNorm / dNorm : (rNorm == 0.0 ? 0.0 : INFINITY));
+    const auto [rNorm, dNorm] = s.recordEvaluation(r, dTilde);
     s.converged = rNorm <= cfg.absoluteTolerance || rNorm <= cfg.relativeTolerance * dNorm;
     s.record.converged = s.converged;
-    if (k == 0 || rNorm < s.bestResidual) {
-        s.bestResidual = rNorm;
+    if (k == 0 || rNorm < s.bestResidual()) {
         s.bestInput = d;
         s.record.bestIteration = k;
     }
@@ -232,7 +239,7 @@ std::vector<double> FixedPointCoupling::iterate(std::span<const double> dSpan,
             throw NumericalError(FailureKind::CouplingDiverged, os.str(), s.record.step, k);
         }
         if (s.record.bestIteration != k) {
-            os << "; accepting iteration " << s.record.bestIteration + 1 << ", residual " << s.bestResidual << " m";
+            os << "; accepting iteration " << s.record.bestIteration + 1 << ", residual " << s.bestResidual() << " m";
             s.reevaluate = true;
         }
         s.record.warning = os.str();
@@ -299,16 +306,7 @@ void FixedPointCoupling::acceptReevaluation(std::span<const double> dTildeSpan) 
                                                     << s.record.step << ")");
     MANTAFSI_ASSERT(static_cast<int>(dTildeSpan.size()) == s.size, "d~ " << dTildeSpan.size() << ", size " << s.size);
     const Vector dTilde = Eigen::Map<const Vector>(dTildeSpan.data(), s.size);
-    if (!dTilde.allFinite()) {
-        throw NumericalError(FailureKind::NonFinite,
-                             "coupling: the structure returned a non-finite interface displacement",
-                             s.record.step, s.record.iterations);
-    }
-    const double rNorm = rms(dTilde - s.bestInput);
-    const double dNorm = rms(dTilde);
-    s.record.iterations += 1;
-    s.record.residualNorms.push_back(rNorm);
-    s.record.relativeResidualNorms.push_back(dNorm > 0.0 ? rNorm / dNorm : (rNorm == 0.0 ? 0.0 : INFINITY));
+    s.recordEvaluation(dTilde - s.bestInput, dTilde);
     s.acceptedThisStep = dTilde;
     s.reevaluate = false;
 }

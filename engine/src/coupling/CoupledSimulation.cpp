@@ -135,6 +135,7 @@ struct CoupledSimulation::Impl {
           structure(buildStructure(c, [this](double t) { return laws.flapping(t).value; })) {
         panel::PanelOptions po;
         po.density = c.flow.density;
+        po.timeDerivativeOrder = c.numerics.pressureTimeDerivativeOrder;
         po.wakeDirection = normalized(c.flow.freeStream);
         // The panel wake's edges act on the particles, which are Gaussian blobs of core ε: the
         // same smoothing length on the doublet edges keeps a particle passing close to an edge

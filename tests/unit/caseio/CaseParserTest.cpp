@@ -84,6 +84,19 @@ TEST(CaseParser, HeathcoteWingIsAHeavingPlate) {
     EXPECT_EQ(c.stepCount(), 160);
 }
 
+TEST(CaseParser, PressureTimeDerivativeDefaultsToBdf1AndTakesBdf2) {
+    EXPECT_EQ(load("heathcote-wing").numerics.pressureTimeDerivativeOrder, 1);
+    json doc = json::parse(mantafsi::caseio::findPreset("smoke")->text);
+    doc["numerics"]["pressureTimeDerivative"] = "bdf2";
+    json normalized;
+    ASSERT_TRUE(mantafsi::caseio::validateCase(doc, {}, &normalized).valid());
+    EXPECT_EQ(mantafsi::caseio::toCaseModel(normalized).numerics.pressureTimeDerivativeOrder, 2);
+    doc["numerics"]["pressureTimeDerivative"] = "bdf3";
+    const auto report = mantafsi::caseio::validateCase(doc, {}, &normalized);
+    ASSERT_FALSE(report.valid());
+    EXPECT_EQ(report.errors.front().pointer, "/numerics/pressureTimeDerivative");
+}
+
 TEST(CaseParser, StaticGridStudyHasTheInclinedFreeStream) {
     const auto c = load("manta-static-grid");
     EXPECT_EQ(c.motion.kind, mantafsi::model::Motion::Kind::Static);

@@ -108,6 +108,38 @@ TEST(CoupledSimulation, HeathcoteWingStepsConvergeInTheCouplingAndInNewton) {
     }
 }
 
+// The Heathcote plate held still in a stream at 5.7° incidence: its lift bends it, the first
+// mode rings down, and nothing else may grow. With BDF2 for ∂μ/∂t (and BDF2 panel velocities,
+// HHT α = −0.3) an 8-step oscillation of the second bending mode grew by about 1.5 per period
+// here, to 100 N in 2 s, and failed the heaving runs; BDF1 damps it. The measure is the RMS of
+// the step-to-step second difference of F_z, which the slow first mode hardly touches, over the
+// last 20 steps against steps 10–29: with BDF2 it rose 11.5-fold, with BDF1 it stays level
+// (1.18 here, about 2 % of the lift, flat out to 110 steps), so the bound is a factor 2.
+TEST(CoupledSimulation, HeathcotePlateAtRestInAStreamHasNoGrowingHighModes) {
+    model::Case c = presetCase("heathcote-wing", 70 * 0.014367816);
+    c.motion.heaveAmplitude = 1e-9;
+    c.flow.freeStream = {0.3, 0.0, 0.03};
+    c.numerics.particles.wakePanelRows = 200;
+    const auto steps = run(c);
+    ASSERT_EQ(steps.size(), 70u);
+    const auto rms = [&](std::size_t from, std::size_t to) {
+        double sum = 0.0;
+        for (std::size_t k = from; k < to; ++k) {
+            const double e = steps[k].force.z - 0.5 * (steps[k - 1].force.z + steps[k + 1].force.z);
+            sum += e * e;
+        }
+        return std::sqrt(sum / static_cast<double>(to - from));
+    };
+    const double early = rms(10, 30), late = rms(49, 69);
+    double lift = 0.0;
+    for (std::size_t k = 49; k < 69; ++k) lift += steps[k].force.z / 20.0;
+    std::printf("plate at rest in a stream: high-frequency F_z RMS %.4g N (steps 10-29), %.4g N (steps 50-69); mean lift %.3f N\n",
+                early, late, lift);
+    for (const auto& r : steps) EXPECT_TRUE(r.fsiConverged) << "step " << r.step;
+    EXPECT_LT(late, 2.0 * early) << "a high mode grows";
+    EXPECT_GT(lift, 0.0) << "positive incidence lifts the plate";
+}
+
 // The interface added-mass preconditioner acts on (trial acceleration − Newmark acceleration of
 // the iterate), which vanishes at convergence: with and without it the smoke case converges to
 // the same loads and deflections. The two differ only by what the coupling tolerance leaves,

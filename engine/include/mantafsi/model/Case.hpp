@@ -185,7 +185,7 @@ struct Numerics {
     FastSummation fastSummation;
     Coupling coupling;
     /// Backward-difference order of ∂μ/∂t in the unsteady Bernoulli pressure: 1 or 2. Order 2
-    /// lets the second bending mode of a heavy plate in water grow (README, Numerics).
+    /// lets the second bending mode of a heavy plate in water grow (README, Cases).
     int pressureTimeDerivativeOrder = 1;
     Real hhtAlpha = -0.3;               ///< HHT α in [−1/3, 0].
     int newtonMaxIterations = 50;

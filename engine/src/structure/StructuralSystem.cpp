@@ -248,6 +248,20 @@ struct StructuralSystem::Impl {
         return c;
     }
 
+    /// Nodal gravity loads fGrav = M g (frame nodes m g, ANCF nodes the consistent mass times g).
+    void updateGravityForce() {
+        const int nn = n();
+        VectorXd gvec = VectorXd::Zero(nn);
+        fGrav = VectorXd::Zero(nn);
+        for (int i = 0; i < static_cast<int>(nodes.size()); ++i) {
+            if (nodes[i].frame)
+                fGrav.segment<3>(6 * i) = nodes[i].mass * gravity;
+            else
+                gvec.segment<3>(6 * i) = gravity;
+        }
+        fGrav += Mlin * gvec;
+    }
+
     void finalize() {
         if (finalized) return;
         const int nn = n();
@@ -273,15 +287,7 @@ struct StructuralSystem::Impl {
         }
         Mlin.resize(nn, nn);
         Mlin.setFromTriplets(massTrip.begin(), massTrip.end());
-        VectorXd gvec = VectorXd::Zero(nn);
-        fGrav = VectorXd::Zero(nn);
-        for (int i = 0; i < static_cast<int>(nodes.size()); ++i) {
-            if (nodes[i].frame)
-                fGrav.segment<3>(6 * i) = nodes[i].mass * gravity;
-            else
-                gvec.segment<3>(6 * i) = gravity;
-        }
-        fGrav += Mlin * gvec;
+        updateGravityForce();
         m = 0;
         for (Constraint& c : cons) {
             c.row = m;
@@ -964,9 +970,13 @@ ConstraintId StructuralSystem::addSlopeLink(NodeId ancfNode, NodeId body) {
 #undef MANTAFSI_ADD_CONSTRAINT
 
 void StructuralSystem::setGravity(const Vec3& g) {
+    // A load like the nodal forces: it acts from the next assembly on and leaves the accepted
+    // state alone. Invalidating the model here (as it once did) zeroed the HHT history F_n and
+    // the multipliers and recomputed the accepted acceleration from the loads of the moment, at
+    // every step of a heaving-frame run, whose frame acceleration enters as gravity: that
+    // hid two thirds of the Heathcote plate's added mass and let its second mode grow.
     impl_->gravity = toE(g);
-    impl_->finalized = false;
-    impl_->initialized = false;
+    if (impl_->finalized) impl_->updateGravityForce();
 }
 
 void StructuralSystem::setRayleighDamping(double alphaM, double betaK) {

@@ -19,6 +19,31 @@ StructuralSystem cantilever(std::vector<NodeId>& nodes) {
     return s;
 }
 
+// Gravity is a load: setting it between steps, even to the value it already has, leaves the
+// HHT state alone. It used to invalidate the model, which zeroed the history F_n and recomputed
+// the accepted acceleration at every step of the heaving-frame runs (whose frame acceleration
+// enters as gravity); a cantilever then vibrated differently from one whose gravity was set once.
+TEST(StructuralSystem, SettingGravityBetweenStepsKeepsTheIntegratorState) {
+    const auto run = [](bool everyStep) {
+        std::vector<NodeId> n;
+        StructuralSystem s = cantilever(n);
+        s.setIntegrator({});
+        s.setGravity({0.0, 0.0, -9.81});
+        s.setNodalForce(n.back(), {0.0, 0.0, -500.0});
+        std::vector<double> z;
+        for (int k = 1; k <= 40; ++k) {
+            if (everyStep) s.setGravity({0.0, 0.0, -9.81});
+            s.step(k * 1e-3);
+            z.push_back(s.motion(n.back()).position.z);
+        }
+        return z;
+    };
+    const std::vector<double> once = run(false), every = run(true);
+    ASSERT_EQ(once.size(), every.size());
+    for (std::size_t k = 0; k < once.size(); ++k) EXPECT_EQ(once[k], every[k]) << "step " << k + 1;
+    EXPECT_LT(once.back(), 0.0);
+}
+
 TEST(StructuralSystem, TrialStepIsRepeatableFromTheAcceptedState) {
     std::vector<NodeId> n;
     StructuralSystem s = cantilever(n);

@@ -109,12 +109,12 @@ TEST(CoupledSimulation, HeathcoteWingStepsConvergeInTheCouplingAndInNewton) {
 }
 
 // The Heathcote plate held still in a stream at 5.7° incidence: its lift bends it, the first
-// mode rings down, and nothing else may grow. With BDF2 for ∂μ/∂t (and BDF2 panel velocities,
-// HHT α = −0.3) an 8-step oscillation of the second bending mode grew by about 1.5 per period
-// here, to 100 N in 2 s, and failed the heaving runs; BDF1 damps it. The measure is the RMS of
-// the step-to-step second difference of F_z, which the slow first mode hardly touches, over the
-// last 20 steps against steps 10–29: with BDF2 it rose 11.5-fold, with BDF1 it stays level
-// (1.18 here, about 2 % of the lift, flat out to 110 steps), so the bound is a factor 2.
+// mode rings down, and nothing else may grow. Regression for the heaving frame's gravity
+// resetting the HHT state every step (StructuralSystem::setGravity): an 8-step oscillation of the
+// second bending mode then grew by about 1.5 per period, to 100 N in 2 s, and failed the heaving
+// runs. The measure is the RMS of the step-to-step second difference of F_z, which the slow
+// first mode hardly touches, over the last 20 steps against steps 10–29: it rose 11.5-fold with
+// the bug and falls 6-fold without it; the bound is a factor 2.
 TEST(CoupledSimulation, HeathcotePlateAtRestInAStreamHasNoGrowingHighModes) {
     model::Case c = presetCase("heathcote-wing", 70 * 0.014367816);
     c.motion.heaveAmplitude = 1e-9;

@@ -198,7 +198,8 @@ public:
     ConstraintId addSlopeLink(NodeId ancfNode, NodeId body);
 
     // ---- loads ----------------------------------------------------------------------------
-    /// Gravity acceleration, inertial frame, m/s^2 (default zero).
+    /// Gravity acceleration, inertial frame, m/s^2 (default zero). A load like the nodal forces: it
+    /// may change between steps (a moving frame's acceleration) without touching the HHT state.
     void setGravity(const Vec3& g);
     /// Rayleigh damping C = alphaM M + betaK K (default none). alphaM in 1/s, betaK in s.
     void setRayleighDamping(double alphaM, double betaK);

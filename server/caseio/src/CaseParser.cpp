@@ -136,7 +136,7 @@ model::Numerics numerics(const json& n) {
     out.coupling.addedMass = c["addedMass"];
     out.coupling.onNonConvergence = c["onNonConvergence"] == "fail" ? model::Coupling::OnNonConvergence::Fail
                                                                      : model::Coupling::OnNonConvergence::Warn;
-    out.pressureTimeDerivativeOrder = n["pressureTimeDerivative"] == "bdf2" ? 2 : 1;
+    out.pressureTimeDerivativeOrder = n["pressureTimeDerivative"] == "bdf1" ? 1 : 2;
     out.hhtAlpha = n["hhtAlpha"];
     out.newtonMaxIterations = n["newtonMaxIterations"];
     out.newtonTolerance = n["newtonTolerance"];

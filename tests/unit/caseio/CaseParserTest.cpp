@@ -84,13 +84,13 @@ TEST(CaseParser, HeathcoteWingIsAHeavingPlate) {
     EXPECT_EQ(c.stepCount(), 160);
 }
 
-TEST(CaseParser, PressureTimeDerivativeDefaultsToBdf1AndTakesBdf2) {
-    EXPECT_EQ(load("heathcote-wing").numerics.pressureTimeDerivativeOrder, 1);
+TEST(CaseParser, PressureTimeDerivativeDefaultsToBdf2AndTakesBdf1) {
+    EXPECT_EQ(load("heathcote-wing").numerics.pressureTimeDerivativeOrder, 2);
     json doc = json::parse(mantafsi::caseio::findPreset("smoke")->text);
-    doc["numerics"]["pressureTimeDerivative"] = "bdf2";
+    doc["numerics"]["pressureTimeDerivative"] = "bdf1";
     json normalized;
     ASSERT_TRUE(mantafsi::caseio::validateCase(doc, {}, &normalized).valid());
-    EXPECT_EQ(mantafsi::caseio::toCaseModel(normalized).numerics.pressureTimeDerivativeOrder, 2);
+    EXPECT_EQ(mantafsi::caseio::toCaseModel(normalized).numerics.pressureTimeDerivativeOrder, 1);
     doc["numerics"]["pressureTimeDerivative"] = "bdf3";
     const auto report = mantafsi::caseio::validateCase(doc, {}, &normalized);
     ASSERT_FALSE(report.valid());

@@ -184,9 +184,8 @@ struct Numerics {
     Particles particles;
     FastSummation fastSummation;
     Coupling coupling;
-    /// Backward-difference order of ∂μ/∂t in the unsteady Bernoulli pressure: 1 or 2. Order 2
-    /// lets the second bending mode of a heavy plate in water grow (README, Cases).
-    int pressureTimeDerivativeOrder = 1;
+    /// Backward-difference order of ∂μ/∂t in the unsteady Bernoulli pressure: 1 or 2.
+    int pressureTimeDerivativeOrder = 2;
     Real hhtAlpha = -0.3;               ///< HHT α in [−1/3, 0].
     int newtonMaxIterations = 50;
     Real newtonTolerance = 1.0e-8;      ///< Weighted residual / increment tolerance, dimensionless.

@@ -970,11 +970,9 @@ ConstraintId StructuralSystem::addSlopeLink(NodeId ancfNode, NodeId body) {
 #undef MANTAFSI_ADD_CONSTRAINT
 
 void StructuralSystem::setGravity(const Vec3& g) {
-    // A load like the nodal forces: it acts from the next assembly on and leaves the accepted
-    // state alone. Invalidating the model here (as it once did) zeroed the HHT history F_n and
-    // the multipliers and recomputed the accepted acceleration from the loads of the moment, at
-    // every step of a heaving-frame run, whose frame acceleration enters as gravity: that
-    // hid two thirds of the Heathcote plate's added mass and let its second mode grow.
+    // A load like the nodal forces: a heaving-frame run changes it every step, so it must not
+    // invalidate the model, which would reset the accepted acceleration, the HHT history F_n
+    // and the multipliers.
     impl_->gravity = toE(g);
     if (impl_->finalized) impl_->updateGravityForce();
 }

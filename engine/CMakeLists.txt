@@ -37,6 +37,7 @@ mantafsi_engine_module(coupling mantafsi_core mantafsi_geometry mantafsi_panel m
 add_library(mantafsi_engine INTERFACE)
 target_link_libraries(mantafsi_engine INTERFACE mantafsi_coupling)
 
-# The vortex kernels' hot loops rely on if-converted selects and packed sqrt: allow the compiler to
-# vectorise them (no FP traps or errno are used anywhere in the engine).
+# The vortex kernels' and the panel far field's hot loops rely on if-converted selects and packed
+# sqrt: allow the compiler to vectorise them (no FP traps or errno are used anywhere in the engine).
 target_compile_options(mantafsi_vortex PRIVATE -fno-trapping-math -fno-math-errno)
+target_compile_options(mantafsi_panel PRIVATE -fno-trapping-math -fno-math-errno)

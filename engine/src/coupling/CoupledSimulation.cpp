@@ -619,10 +619,12 @@ struct CoupledSimulation::Impl {
         a = Clock::now();
         const auto velocityAt = [this](std::span<const Vec3> pts, std::span<Vec3> vel) { totalVelocity(pts, vel); };
         panels->acceptStep(result, dt, velocityAt);
-        const auto external = [this](Real, const vortex::PointsView& pts, vortex::FieldSamples& out) {
+        // The panels are frozen during the particles' step: one field serves all RK stages.
+        const panel::PanelField panelField = panels->field();
+        const auto external = [this, &panelField](Real, const vortex::PointsView& pts, vortex::FieldSamples& out) {
             std::vector<Vec3> p(pts.count), v(pts.count);
             for (std::size_t k = 0; k < pts.count; ++k) p[k] = {pts.x[k], pts.y[k], pts.z[k]};
-            panels->inducedVelocity(p, v);
+            panelField.velocity(p, v);
             for (std::size_t k = 0; k < pts.count; ++k) {
                 out.velocity[0][k] += v[k].x + kase.flow.freeStream.x;
                 out.velocity[1][k] += v[k].y + kase.flow.freeStream.y;

@@ -646,49 +646,30 @@ WakeParticles PanelSolver::convertOldestWakeRows(int rowsToKeep, Real coreSize, 
     return out;
 }
 
-void PanelSolver::inducedVelocity(std::span<const Vec3> points, std::span<Vec3> velocity) const {
-    MANTAFSI_ASSERT(points.size() == velocity.size(),
-                    "points " << points.size() << " velocity " << velocity.size());
-    MANTAFSI_ASSERT(mu_.size() == shapes_.size(), "inducedVelocity() needs a solve() first");
-    std::vector<PanelShape> wake;
-    std::vector<Real> wmu;
+PanelField PanelSolver::field() const {
+    MANTAFSI_ASSERT(mu_.size() == shapes_.size(), "field() needs a solve() first");
+    std::vector<PanelField::Element> elements;
+    elements.reserve(shapes_.size() + kuttaMu_.size() + static_cast<std::size_t>(wakeRowCount() * wakeSegmentCount()));
+    for (std::size_t j = 0; j < shapes_.size(); ++j) {
+        elements.push_back({shapes_[j], sigma_[j], mu_[j]});
+    }
     if (!te_.empty()) {
-        buildKuttaRow(rotation_, lastKuttaLength_, wake);
-        wmu = kuttaMu_;
+        std::vector<PanelShape> kutta;
+        buildKuttaRow(rotation_, lastKuttaLength_, kutta);
+        for (std::size_t s = 0; s < kutta.size(); ++s) {
+            elements.push_back({kutta[s], 0.0, kuttaMu_[s]});
+        }
         for (int r = 0; r < wakeRowCount(); ++r) {
             for (int s = 0; s < wakeSegmentCount(); ++s) {
-                wake.push_back(wakePanel(r, s));
-                wmu.push_back(rowMu_[r][s]);
+                elements.push_back({wakePanel(r, s), 0.0, rowMu_[r][s]});
             }
         }
     }
-    const Real far = opt_.farFieldRatio;
-    const Real core = opt_.edgeCoreRadius;
-    const int n = panelCount();
-    const int nw = static_cast<int>(wake.size());
-    const auto np = static_cast<long>(points.size());
-#pragma omp parallel for schedule(dynamic, 16)
-    for (long k = 0; k < np; ++k) {
-        const Vec3 x = points[static_cast<std::size_t>(k)];
-        Vec3 u{};
-        Vec3 ui{};
-        for (int j = 0; j < n; ++j) {
-            const PanelShape& p = shapes_[static_cast<std::size_t>(j)];
-            u += sourceVelocity(p, x, far) * sigma_[j] + doubletVelocity(p, x, far, core) * mu_[j];
-            if (symmetric_) {
-                const Vec3 xm = mirror(x);
-                ui += sourceVelocity(p, xm, far) * sigma_[j] +
-                      doubletVelocity(p, xm, far, core) * mu_[j];
-            }
-        }
-        for (int w = 0; w < nw; ++w) {
-            u += doubletVelocity(wake[w], x, far, core) * wmu[w];
-            if (symmetric_) {
-                ui += doubletVelocity(wake[w], mirror(x), far, core) * wmu[w];
-            }
-        }
-        velocity[static_cast<std::size_t>(k)] = u + mirror(ui);
-    }
+    return PanelField(std::move(elements), symmetric_, opt_.farFieldRatio, opt_.edgeCoreRadius);
+}
+
+void PanelSolver::inducedVelocity(std::span<const Vec3> points, std::span<Vec3> velocity) const {
+    field().velocity(points, velocity);
 }
 
 void PanelSolver::inducedVelocityGradient(std::span<const Vec3> points,

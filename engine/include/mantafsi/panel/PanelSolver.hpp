@@ -11,6 +11,7 @@
 #include "mantafsi/panel/Influence.hpp"
 #include "mantafsi/panel/LinearSolver.hpp"
 #include "mantafsi/panel/MeshTopology.hpp"
+#include "mantafsi/panel/PanelField.hpp"
 #include "mantafsi/snapshot/Vec3.hpp"
 
 /// Unsteady source–doublet panel method (SPEC §3.1) with a Kutta wake row and a panel wake.
@@ -178,6 +179,11 @@ class PanelSolver {
     /// length. With `includeImage` the mirror image (x, −y, z), α → (−αx, αy, −αz) is appended
     /// for symmetric bodies.
     WakeParticles convertOldestWakeRows(int rowsToKeep, Real coreSize, bool includeImage);
+
+    /// The body sources and doublets, the Kutta row and the free wake of the last solve() as a
+    /// velocity field (mirror images included for a symmetric body), for evaluating it at many
+    /// points; a snapshot: later solves do not change it.
+    PanelField field() const;
 
     /// Velocity induced (m/s, inertial; V∞ and particles not included) at `points` (m,
     /// inertial) by the body sources and doublets, the Kutta row and the free wake of the last

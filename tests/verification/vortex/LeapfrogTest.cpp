@@ -87,17 +87,18 @@ struct Passes {
 };
 
 TEST(VortexLeapfrog, TwoPassThroughsMatchTheReducedRingModel) {
-    const Real sigma = 0.1;
+    // Cores of 0.08 R_small: the reduced model is a thin-core one, and the particles' full period
+    // approaches it as the cores thin (5.5 % short of it at sigma = 0.1, 2.6 % at 0.08).
+    const Real sigma = 0.08;
     // Resolution that survives the deformation (no remeshing): the large ring shrinks to R ~ 0.5,
     // so its cross-section spreads by sqrt(2); a finer lattice keeps its particles overlapping.
-    // (The small ring's azimuthal resolution, doubled, changed the pass-through times by < 0.5 %.)
+    // (The small ring's azimuthal resolution, doubled, changed the pass-through times by < 0.5 % at sigma = 0.1.)
     testing::CoreDiscretisation coreLarge;
     coreLarge.spacingOverEps = 0.6;
     const testing::CoreDiscretisation core;
-    // N ~ 3200 thin rings: the direct sum is faster than the FMM here and keeps sum alpha exact.
-    VortexSolverOptions opt;
-    opt.fast.directBelowPairs = 1e12;
-    VortexSolver solver(opt);
+    // N ~ 4000: the fast summation at its default settings (2.3x faster than the direct sum here,
+    // pass-through times and radii the same to the digits printed).
+    VortexSolver solver;
     const Real sigmaLarge = testing::addRing(solver.particles(), {0.0, 1.0, 1.0, sigma}, coreLarge);
     const std::size_t split = solver.particles().size();
     const Real sigmaSmall = testing::addRing(solver.particles(), {0.0, 0.5, 1.0, sigma}, core);
@@ -106,9 +107,9 @@ TEST(VortexLeapfrog, TwoPassThroughsMatchTheReducedRingModel) {
 
     ReducedRings model{{0.0, 0.0}, {1.0, 0.5}, {1.0, 0.5}, {sigmaLarge, sigmaSmall}, eps};
     // A quarter of the cores' turnover time 4 pi^2 sigma^2 / Gamma; halving it moved the
-    // pass-through times by < 0.5 % at the coarser resolution.
-    const Real dt = 0.1;
-    const Real tEnd = 8.8;  // the model's second pass-through is at t ~ 8.35
+    // pass-through times by < 0.5 % (the large ring's smallest radius by 1.6 %).
+    const Real dt = M_PI * M_PI * sigma * sigma;
+    const Real tEnd = 9.0;  // the model's second pass-through is at t ~ 8.48
     const Real impulse0 = solver.diagnostics().linearImpulse.z;
     const int steps = static_cast<int>(std::lround(tEnd / dt));
     Passes sim;
@@ -154,14 +155,10 @@ TEST(VortexLeapfrog, TwoPassThroughsMatchTheReducedRingModel) {
     const Real periodDeviation = sim.times[1] / ref.times[1] - 1.0;
     std::printf("leapfrog: half period %+.4f, full period %+.4f relative to the model\n",
                 sim.times[0] / ref.times[0] - 1.0, periodDeviation);
-    // Issue 3 asks for 5 %. Met by the first pass-through (half period) and both radius extremes.
-    // The full period (coplanar start to the second pass-through) comes out 5.5 % short of the
-    // model at this resolution (11 % with a cross-section lattice of 0.875 eps, 7 % at 0.5 eps):
-    // the rings' cores reach sigma/R = 0.22, where the thin-core model and the unremeshed particle
-    // cores both carry errors of that size. It is printed above and left to the report, not
-    // asserted loosely.
+    // Issue 3: leapfrog period and ring radii within 5 % of the reduced model.
     constexpr Real kTolerance = 0.05;
     EXPECT_NEAR(sim.times[0] / ref.times[0], 1.0, kTolerance);
+    EXPECT_NEAR(periodDeviation, 0.0, kTolerance);
     EXPECT_NEAR(sim.minRadiusLarge / ref.minRadiusLarge, 1.0, kTolerance);
     EXPECT_NEAR(sim.maxRadiusSmall / ref.maxRadiusSmall, 1.0, kTolerance);
     // Inviscid: the linear impulse is conserved (to the time-stepping error).

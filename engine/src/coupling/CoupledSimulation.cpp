@@ -203,6 +203,7 @@ struct CoupledSimulation::Impl {
             sources0 = beamLayout.points;
         }
         for (auto n : plateNodes) sources0.push_back(structure.system.motion(n).position);
+        dropBodyPointsNearSkeleton(sources0);
         sources0.insert(sources0.end(), bodyPoints0.begin(), bodyPoints0.end());
         MANTAFSI_ASSERT(!sources0.empty(), "no structural interface points");
         std::vector<Vec3> targets;
@@ -219,6 +220,26 @@ struct CoupledSimulation::Impl {
         mo.supportRadius = 0.75 * norm(hi - lo);
         mapping.emplace(sources0, targets, mo);
         coupling.emplace(static_cast<int>(3 * sources0.size()), couplingSettings(kase));
+    }
+
+    /// Removes the body points that nearly coincide with a skeleton point (the spar's root node sits
+    /// on the body's junction section). Two RBF centres a distance δ apart with a support R ≫ δ
+    /// get weights of opposite sign and size ~ (R/δ)^k (8.8e3 for the manta baseline's
+    /// coincident pair): the conservative map then puts ±10⁵ N on the two points for 20 N of
+    /// fluid load (reactions the joints must carry, and the scale of the structure's Newton
+    /// tolerance), and an iterate that moved them 10⁻⁴ m apart would move fluid nodes by
+    /// decimetres. The skeleton point carries the same motion, so nothing is lost: the body
+    /// point's share of the load reaches the body through the joint.
+    void dropBodyPointsNearSkeleton(const std::vector<Vec3>& skeleton) {
+        if (skeleton.size() < 2 || bodyPoints0.empty()) return;
+        double spacing2 = 1e300;
+        for (std::size_t a = 0; a < skeleton.size(); ++a)
+            for (std::size_t b = a + 1; b < skeleton.size(); ++b) spacing2 = std::min(spacing2, norm2(skeleton[a] - skeleton[b]));
+        // Half the skeleton's own smallest spacing: no closer than its points are to each other.
+        const double limit2 = 0.25 * spacing2;
+        std::erase_if(bodyPoints0, [&](const Vec3& p) {
+            return std::any_of(skeleton.begin(), skeleton.end(), [&](const Vec3& q) { return norm2(p - q) < limit2; });
+        });
     }
 
     // Nodes carrying the coupling's added inertia, and per node the interface point that sits
@@ -356,6 +377,8 @@ struct CoupledSimulation::Impl {
         for (const auto& rib : structure.ribs) ref.ribNames.push_back("rib" + std::to_string(rib.beamId));
         ref.panels = static_cast<int>(kase.panelCount());
         ref.interfacePoints = static_cast<int>(sources0.size());
+        for (int t = 0; mapping && t < mapping->targetCount(); ++t)
+            for (int q = 0; q < mapping->sourceCount(); ++q) ref.mappingMaxWeight = std::max(ref.mappingMaxWeight, std::abs(mapping->weight(t, q)));
     }
 
     std::vector<NodeFrame> currentFrames() const {

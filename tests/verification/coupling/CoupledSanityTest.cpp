@@ -177,6 +177,20 @@ TEST(CoupledSimulation, AddedMassPreconditionerChangesTheIterationsNotTheSolutio
     EXPECT_LT(z9, 1e-2 * z6);
 }
 
+// The RBF interface of the manta: the spar's root node lies on the body's junction section, where
+// the body's interface points are. A body point kept on top of it gave weights
+// of ±8.8e3 (±10⁵ N on the two points for 20 N of fluid load); without it the largest weight is
+// 1.7. Bound: 10, an interface that passes a point's displacement on at most tenfold.
+TEST(CoupledSimulation, MantaInterfaceMappingHasNoLargeWeights) {
+    for (const char* name : {"manta-baseline", "manta-free", "smoke"}) {
+        const coupling::CoupledSimulation sim(presetCase(name, 0.05));
+        EXPECT_LT(sim.reference().mappingMaxWeight, 10.0) << name;
+        EXPECT_GT(sim.reference().mappingMaxWeight, 0.0) << name;
+        std::printf("%s: %d interface points, largest mapping weight %.3g\n", name, sim.reference().interfacePoints,
+                    sim.reference().mappingMaxWeight);
+    }
+}
+
 // The manta-bot baseline with the fin masses of SPEC §8.1 (~1e2-1e3 times lighter than the
 // water they move): its preset couples with IQN-ILS and the added-mass preconditioner, and the
 // steps after the impulsive start of the reference start-up law converge. (Plain Aitken or

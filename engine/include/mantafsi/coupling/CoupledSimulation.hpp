@@ -59,6 +59,10 @@ struct RunReference {
     std::vector<std::string> ribNames;      ///< "rib<beam id>" per rib.
     int panels = 0;            ///< Panels, both halves.
     int interfacePoints = 0;   ///< Structural interface points (beams, plate nodes, body points).
+    /// Largest |entry| of the RBF mapping Φ (–): the most a structural point's displacement is
+    /// amplified at a fluid node. O(1) for a well-spread interface; near-coincident interface
+    /// points make it large.
+    double mappingMaxWeight = 0.0;
 };
 
 /// The strongly coupled simulation of one case: panels + vortex-particle wake, flexible

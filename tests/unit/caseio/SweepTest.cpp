@@ -1,8 +1,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
+#include <fstream>
+
 #include "mantafsi/caseio/Presets.hpp"
 #include "mantafsi/caseio/Sweep.hpp"
+#include "mantafsi/caseio/Validation.hpp"
 
 using nlohmann::json;
 
@@ -45,4 +49,30 @@ TEST(Sweep, PointersTheSchemaDoesNotKnowAreRejected) {
 TEST(Sweep, MoreCasesThanTheLimitAreRejected) {
     const json sweep = {{"base", smoke()}, {"vary", {{"/motion/waveform", {0, 1, 2}}, {"/structure/stiffnessFactor", {1, 2}}}}};
     EXPECT_EQ(mantafsi::caseio::expandSweep(sweep, 5).errors.size(), 1u);
+}
+
+// The ready-made studies of SPEC §9 (schema/studies): every case they expand to must pass the
+// validation a run applies, or `mantafsi sweep --file` stops at that case.
+TEST(Sweep, EveryCaseOfTheBundledStudiesIsValid) {
+    int files = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(MANTAFSI_STUDIES_DIR)) {
+        if (entry.path().extension() != ".json") continue;
+        ++files;
+        std::ifstream in(entry.path());
+        json sweep = json::parse(in);
+        const std::string base = sweep["base"].get<std::string>();
+        ASSERT_EQ(base.rfind("preset:", 0), 0u) << entry.path();
+        const auto preset = mantafsi::caseio::findPreset(base.substr(7));
+        ASSERT_TRUE(preset.has_value()) << entry.path();
+        sweep["base"] = json::parse(preset->text);
+        const auto e = mantafsi::caseio::expandSweep(sweep, 200);
+        ASSERT_TRUE(e.errors.empty()) << entry.path() << ": " << e.errors.front().message;
+        for (std::size_t k = 0; k < e.cases.size(); ++k) {
+            const auto report = mantafsi::caseio::validateCase(e.cases[k].document, {});
+            EXPECT_TRUE(report.valid()) << entry.path().filename() << " case " << k + 1 << ": "
+                                        << (report.errors.empty() ? "" : report.errors.front().pointer + ": " +
+                                                                             report.errors.front().message);
+        }
+    }
+    EXPECT_EQ(files, 6);
 }

@@ -586,7 +586,11 @@ struct StructuralSystem::Impl {
                         ++dcount;
                     }
                 lamScale = dcount ? std::max(dsum / dcount, 1e-30) : 1.0;
-                assemble(s, mode, lamScale, F, I, g, &trip, sc);
+                // The scale enters only the constraint rows and columns (assembled with scale 1):
+                // rescaling those entries spares a second assembly of the tangent.
+                const int nn = n();
+                for (Triplet& t : trip)
+                    if (t.row() >= nn || t.col() >= nn) t = Triplet(t.row(), t.col(), t.value() * lamScale);
             }
             rhs.head(n()) = -res;
             if (m) rhs.tail(m) = -lamScale * g;

@@ -7,8 +7,6 @@
 namespace mantafsi::panel {
 namespace {
 
-constexpr Real kInv4Pi = 0.25 / std::numbers::pi;
-
 // Relative edge length below which an edge is the collapsed side of a triangle.
 constexpr Real kDegenerateEdge = 1e-12;
 
@@ -138,8 +136,7 @@ Vec3 sourceVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio) 
     const Vec3 r = P - panel.centroid;
     const Real d2 = norm2(r);
     if (d2 > farFieldRatio * farFieldRatio * panel.diameter * panel.diameter) {
-        const Real d = std::sqrt(d2);
-        return r * (kInv4Pi * panel.area / (d2 * d));
+        return pointSourceDoublet4Pi(r, panel.area, Vec3{}) * kInv4Pi;
     }
     // In-plane part: (1/4π) Σ_e ν_e ln((r_i + r_j + d)/(r_i + r_j − d)) (divergence theorem on
     // ∇(1/r)); normal part: Ω / 4π (Hess & Smith 1967; Katz & Plotkin 2001, §10.4.1).
@@ -191,10 +188,7 @@ Vec3 doubletVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio,
     const Real d2 = norm2(r);
     if (d2 > farFieldRatio * farFieldRatio * panel.diameter * panel.diameter) {
         // ∇[A n·r / (4π r³)] = A/(4π) [n / r³ − 3 (n·r) r / r⁵].
-        const Real d = std::sqrt(d2);
-        const Real inv3 = 1.0 / (d2 * d);
-        const Real nr = dot(panel.normal, r);
-        return (panel.normal * inv3 - r * (3.0 * nr * inv3 / d2)) * (kInv4Pi * panel.area);
+        return pointSourceDoublet4Pi(r, 0.0, panel.normal * panel.area) * kInv4Pi;
     }
     // Equivalent vortex ring: circulation −μ along p0 → p1 → p2 → p3 (see the header).
     const int ne = edgeCount(panel);

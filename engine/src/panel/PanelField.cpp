@@ -10,26 +10,20 @@ namespace mantafsi::panel {
 
 namespace {
 
-constexpr Real kInv4Pi = 0.07957747154594767;
-
 /// Panels per block: large enough for the vectorised loop to pay, small enough that a block's
 /// sphere stays tight (the wing's panels are ~1/20 of the chord, the near field 5 diameters).
 constexpr int kBlockSize = 32;
 
-Vec3 mirror(const Vec3& v) {
-    return {v.x, -v.y, v.z};
-}
-
 /// Orders `index[begin, end)` by recursive bisection along the longest side of the centroids'
 /// bounding box, so that consecutive runs of kBlockSize panels are spatially compact.
-void bisect(std::vector<int>& index, int begin, int end, const std::vector<PanelShape>& shapes) {
+void bisect(std::vector<int>& index, int begin, int end, const std::vector<Vec3>& centroids) {
     if (end - begin <= kBlockSize) {
         return;
     }
-    Vec3 lo = shapes[static_cast<std::size_t>(index[static_cast<std::size_t>(begin)])].centroid;
+    Vec3 lo = centroids[static_cast<std::size_t>(index[static_cast<std::size_t>(begin)])];
     Vec3 hi = lo;
     for (int k = begin; k < end; ++k) {
-        const Vec3& c = shapes[static_cast<std::size_t>(index[static_cast<std::size_t>(k)])].centroid;
+        const Vec3& c = centroids[static_cast<std::size_t>(index[static_cast<std::size_t>(k)])];
         for (int a = 0; a < 3; ++a) {
             lo[a] = std::min(lo[a], c[a]);
             hi[a] = std::max(hi[a], c[a]);
@@ -41,10 +35,10 @@ void bisect(std::vector<int>& index, int begin, int end, const std::vector<Panel
     const int half = begin + ((end - begin + 1) / 2 + kBlockSize - 1) / kBlockSize * kBlockSize;
     const int mid = std::min(half, end);
     std::nth_element(index.begin() + begin, index.begin() + mid, index.begin() + end, [&](int a, int b) {
-        return shapes[static_cast<std::size_t>(a)].centroid[axis] < shapes[static_cast<std::size_t>(b)].centroid[axis];
+        return centroids[static_cast<std::size_t>(a)][axis] < centroids[static_cast<std::size_t>(b)][axis];
     });
-    bisect(index, begin, mid, shapes);
-    bisect(index, mid, end, shapes);
+    bisect(index, begin, mid, centroids);
+    bisect(index, mid, end, centroids);
 }
 
 }  // namespace
@@ -53,13 +47,13 @@ PanelField::PanelField(std::vector<Element> elements, bool mirrorImage, Real far
     : mirror_(mirrorImage), farFieldRatio_(farFieldRatio), coreRadius_(coreRadius) {
     MANTAFSI_ASSERT(farFieldRatio > 0.0, "farFieldRatio = " << farFieldRatio);
     const int n = static_cast<int>(elements.size());
-    std::vector<PanelShape> unsorted(elements.size());
+    std::vector<Vec3> centroids(elements.size());
     for (std::size_t j = 0; j < elements.size(); ++j) {
-        unsorted[j] = elements[j].shape;
+        centroids[j] = elements[j].shape.centroid;
     }
     std::vector<int> order(elements.size());
     std::iota(order.begin(), order.end(), 0);
-    bisect(order, 0, n, unsorted);
+    bisect(order, 0, n, centroids);
 
     shapes_.reserve(elements.size());
     for (int j : order) {
@@ -110,40 +104,25 @@ Vec3 PanelField::sumOnce(const Vec3& x) const {
     Vec3 exact{};
     for (const Block& block : blocks_) {
         if (norm2(x - block.centre) > block.reach2) {
-            // Every panel of the block is in its far field: point source σA and point doublet μAn,
-            // u = (1/4π) [σA r / r³ + μA (n / r³ − 3 (n·r) r / r⁵)] (Katz & Plotkin 2001, §10.4).
+            // Every panel of the block is in its far field: one vectorised loop.
 #pragma omp simd reduction(+ : ux, uy, uz)
             for (int j = block.begin; j < block.end; ++j) {
-                const Real rx = x.x - cx[j];
-                const Real ry = x.y - cy[j];
-                const Real rz = x.z - cz[j];
-                const Real d2 = rx * rx + ry * ry + rz * rz;
-                const Real inv = 1.0 / std::sqrt(d2);
-                const Real inv2 = inv * inv;
-                const Real inv3 = inv * inv2;
-                const Real mr = mx[j] * rx + my[j] * ry + mz[j] * rz;
-                const Real s = (q[j] - 3.0 * mr * inv2) * inv3;
-                ux += s * rx + mx[j] * inv3;
-                uy += s * ry + my[j] * inv3;
-                uz += s * rz + mz[j] * inv3;
+                const Vec3 u =
+                    pointSourceDoublet4Pi({x.x - cx[j], x.y - cy[j], x.z - cz[j]}, q[j], {mx[j], my[j], mz[j]});
+                ux += u.x;
+                uy += u.y;
+                uz += u.z;
             }
             continue;
         }
         for (int j = block.begin; j < block.end; ++j) {
             const auto k = static_cast<std::size_t>(j);
-            const Real rx = x.x - cx[j];
-            const Real ry = x.y - cy[j];
-            const Real rz = x.z - cz[j];
-            const Real d2 = rx * rx + ry * ry + rz * rz;
-            if (d2 > near2_[k]) {
-                const Real inv = 1.0 / std::sqrt(d2);
-                const Real inv2 = inv * inv;
-                const Real inv3 = inv * inv2;
-                const Real mr = mx[j] * rx + my[j] * ry + mz[j] * rz;
-                const Real s = (q[j] - 3.0 * mr * inv2) * inv3;
-                ux += s * rx + mx[j] * inv3;
-                uy += s * ry + my[j] * inv3;
-                uz += s * rz + mz[j] * inv3;
+            const Vec3 r{x.x - cx[j], x.y - cy[j], x.z - cz[j]};
+            if (norm2(r) > near2_[k]) {
+                const Vec3 u = pointSourceDoublet4Pi(r, q[j], {mx[j], my[j], mz[j]});
+                ux += u.x;
+                uy += u.y;
+                uz += u.z;
                 continue;
             }
             // The source's velocity is log-singular on its edges: doublet-only (wake) panels skip
@@ -160,7 +139,7 @@ Vec3 PanelField::sumOnce(const Vec3& x) const {
 Vec3 PanelField::velocityAt(const Vec3& x) const {
     Vec3 u = sumOnce(x);
     if (mirror_) {
-        u += mirror(sumOnce(mirror(x)));
+        u += mirrorY(sumOnce(mirrorY(x)));
     }
     return u;
 }

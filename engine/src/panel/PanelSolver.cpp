@@ -12,10 +12,6 @@
 namespace mantafsi::panel {
 namespace {
 
-Vec3 mirror(const Vec3& v) {
-    return {v.x, -v.y, v.z};
-}
-
 Eigen::Vector3d toEigen(const Vec3& v) {
     return {v.x, v.y, v.z};
 }
@@ -263,7 +259,7 @@ void PanelSolver::assemble() {
             if (sym) {
                 Real si = 0.0;
                 Real di = 0.0;
-                panelPotentials(pj, mirror(x), far, si, di);
+                panelPotentials(pj, mirrorY(x), far, si, di);
                 s += si;
                 d += di;
             }
@@ -319,7 +315,7 @@ StepResult PanelSolver::solve(const StepInput& input) {
             for (int s = 0; s < ns; ++s) {
                 Real d = doubletPotential(row[static_cast<std::size_t>(s)], x, far);
                 if (symmetric_) {
-                    d += doubletPotential(row[static_cast<std::size_t>(s)], mirror(x), far);
+                    d += doubletPotential(row[static_cast<std::size_t>(s)], mirrorY(x), far);
                 }
                 C_(i, s) = d;
             }
@@ -364,7 +360,7 @@ StepResult PanelSolver::solve(const StepInput& input) {
             for (int w = 0; w < nw; ++w) {
                 Real d = doubletPotential(wake[w], x, far);
                 if (symmetric_) {
-                    d += doubletPotential(wake[w], mirror(x), far);
+                    d += doubletPotential(wake[w], mirrorY(x), far);
                 }
                 acc += d * wmu[w];
             }
@@ -485,7 +481,7 @@ void PanelSolver::surfaceGradient(const std::vector<Real>& mu, std::vector<Vec3>
             if (j == kNoNeighbour || teNeighbour_[static_cast<std::size_t>(i) * 4 + e]) {
                 continue;
             }
-            const Vec3 cj = j == kMirrorNeighbour ? mirror(c) : centroid(j);
+            const Vec3 cj = j == kMirrorNeighbour ? mirrorY(c) : centroid(j);
             const Real dmu = j == kMirrorNeighbour ? 0.0 : mu[j] - mu[i];
             // Unfold the neighbour into the tangent plane: projected direction, full distance.
             // Plain projection shortens the distance by the cosine of the turning angle, a
@@ -636,7 +632,7 @@ WakeParticles PanelSolver::convertOldestWakeRows(int rowsToKeep, Real coreSize, 
     if (includeImage && symmetric_) {
         const std::size_t m = out.position.size();
         for (std::size_t k = 0; k < m; ++k) {
-            out.position.push_back(mirror(out.position[k]));
+            out.position.push_back(mirrorY(out.position[k]));
             out.alpha.push_back({-out.alpha[k].x, out.alpha[k].y, -out.alpha[k].z});
             out.coreSize.push_back(out.coreSize[k]);
         }
@@ -707,7 +703,7 @@ Vec3 PanelSolver::moment(const StepResult& result, const Vec3& point, bool inclu
         const Vec3& f = result.panelForce[i];
         m += cross(c - point, f);
         if (includeImage && symmetric_) {
-            m += cross(mirror(c) - point, mirror(f));
+            m += cross(mirrorY(c) - point, mirrorY(f));
         }
     }
     return m;

@@ -1,7 +1,9 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "mantafsi/core/Real.hpp"
 #include "mantafsi/snapshot/Vec3.hpp"
@@ -38,6 +40,25 @@ struct PanelShape {
     bool triangle = false;            ///< True when p3 == p2.
     bool planar = false;              ///< Corners within 1e-12 diameters of the mean plane.
 };
+
+/// 1/(4π), the Green's function factor of every influence formula.
+inline constexpr Real kInv4Pi = 0.25 / std::numbers::pi;
+
+/// Mirror image of a point or vector in the symmetry plane y = 0.
+inline Vec3 mirrorY(const Vec3& v) {
+    return {v.x, -v.y, v.z};
+}
+
+/// Velocity ×4π at offset r = P − c (m) from a point source of strength q = σA (m³/s) and a point
+/// doublet of moment m = μAn (m⁴/s): q r / r³ + m / r³ − 3 (m·r) r / r⁵ (Katz & Plotkin 2001,
+/// §10.4). The panels' far field; inline and branch-free so that loops over panels vectorise.
+inline Vec3 pointSourceDoublet4Pi(const Vec3& r, Real q, const Vec3& m) {
+    const Real inv = 1.0 / std::sqrt(r.x * r.x + r.y * r.y + r.z * r.z);
+    const Real inv2 = inv * inv;
+    const Real inv3 = inv * inv2;
+    const Real s = (q - 3.0 * (m.x * r.x + m.y * r.y + m.z * r.z) * inv2) * inv3;
+    return {s * r.x + m.x * inv3, s * r.y + m.y * inv3, s * r.z + m.z * inv3};
+}
 
 /// No far-field approximation: always use the exact near-field formulas.
 inline constexpr Real kExactOnly = std::numeric_limits<Real>::infinity();

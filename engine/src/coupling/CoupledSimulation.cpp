@@ -35,6 +35,7 @@ CouplingSettings couplingSettings(const model::Case& c) {
         case model::Coupling::Scheme::GaussSeidel: s.scheme = CouplingScheme::ConstantRelaxation; break;
         case model::Coupling::Scheme::Aitken: s.scheme = CouplingScheme::Aitken; break;
         case model::Coupling::Scheme::IqnIls: s.scheme = CouplingScheme::IqnIls; break;
+        case model::Coupling::Scheme::IqnImvj: s.scheme = CouplingScheme::IqnImvj; break;
     }
     s.omega0 = m.omega0;
     s.omegaMax = m.omegaMax;

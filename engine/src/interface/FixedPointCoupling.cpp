@@ -49,6 +49,9 @@ struct FixedPointCoupling::Impl {
     std::vector<Vector> residuals;
     std::vector<Vector> dTildes;
     std::deque<Columns> reused;
+    // IQN-IMVJ state: the inverse Jacobian carried over from the last converged step.
+    Eigen::MatrixXd carriedJacobian;
+    bool haveCarriedJacobian = false;
     double firstResidual = 0.0;
 
     // Checks d~ and counts one evaluation of S(F(d)), residual r = d~ - d, in the record;
@@ -78,6 +81,58 @@ struct FixedPointCoupling::Impl {
         return c;
     }
 
+    /// The QR2-filtered thin QR factorisation of the columns V (kept columns and the matching W).
+    struct FilteredQr {
+        std::vector<Vector> q;
+        Eigen::MatrixXd r;
+        std::vector<Vector> w;
+        std::vector<Vector> v;
+    };
+
+    FilteredQr filteredQr(const Columns& all) {
+        // Incremental modified Gram–Schmidt with the QR2 filter (Haelterman et al. 2016).
+        FilteredQr f;
+        Eigen::MatrixXd rFactor = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(all.v.size()),
+                                                        static_cast<Eigen::Index>(all.v.size()));
+        int filtered = 0;
+        for (std::size_t j = 0; j < all.v.size(); ++j) {
+            Vector u = all.v[j];
+            const double original = u.norm();
+            Vector coeff(static_cast<Eigen::Index>(f.q.size()));
+            for (std::size_t i = 0; i < f.q.size(); ++i) {
+                coeff(static_cast<Eigen::Index>(i)) = f.q[i].dot(u);
+                u -= coeff(static_cast<Eigen::Index>(i)) * f.q[i];
+            }
+            const double remaining = u.norm();
+            if (original == 0.0 || remaining < settings.qrFilter * original ||
+                static_cast<int>(f.q.size()) >= size) {
+                ++filtered;
+                continue;
+            }
+            const auto col = static_cast<Eigen::Index>(f.q.size());
+            rFactor.col(col).head(col) = coeff;
+            rFactor(col, col) = remaining;
+            f.q.push_back(u / remaining);
+            f.w.push_back(all.w[j]);
+            f.v.push_back(all.v[j]);
+        }
+        const auto m = static_cast<Eigen::Index>(f.q.size());
+        f.r = rFactor.topLeftCorner(m, m);
+        record.filteredColumns = filtered;
+        record.quasiNewtonColumns = static_cast<int>(m);
+        return f;
+    }
+
+    /// c = (VᵀV)⁻¹Vᵀ x = R⁻¹Qᵀ x for the kept columns.
+    static Vector leastSquares(const FilteredQr& f, const Vector& x) {
+        const auto m = static_cast<Eigen::Index>(f.q.size());
+        Vector rhs(m);
+        for (Eigen::Index i = 0; i < m; ++i) {
+            rhs(i) = f.q[static_cast<std::size_t>(i)].dot(x);
+        }
+        return f.r.triangularView<Eigen::Upper>().solve(rhs);
+    }
+
     Vector quasiNewton(const Vector& r, const Vector& dTilde) {
         // Columns newest first: this step's, then the reused steps' (newest step first), so the
         // QR filter drops the older of two nearly dependent columns.
@@ -86,50 +141,40 @@ struct FixedPointCoupling::Impl {
             all.v.insert(all.v.end(), c.v.begin(), c.v.end());
             all.w.insert(all.w.end(), c.w.begin(), c.w.end());
         }
-        // Incremental modified Gram–Schmidt with the QR2 filter (Haelterman et al. 2016).
-        std::vector<Vector> q;
-        std::vector<std::size_t> keep;
-        Eigen::MatrixXd rFactor = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(all.v.size()),
-                                                        static_cast<Eigen::Index>(all.v.size()));
-        int filtered = 0;
-        for (std::size_t j = 0; j < all.v.size(); ++j) {
-            Vector u = all.v[j];
-            const double original = u.norm();
-            Vector coeff(static_cast<Eigen::Index>(q.size()));
-            for (std::size_t i = 0; i < q.size(); ++i) {
-                coeff(static_cast<Eigen::Index>(i)) = q[i].dot(u);
-                u -= coeff(static_cast<Eigen::Index>(i)) * q[i];
-            }
-            const double remaining = u.norm();
-            if (original == 0.0 || remaining < settings.qrFilter * original ||
-                static_cast<int>(q.size()) >= size) {
-                ++filtered;
-                continue;
-            }
-            const auto col = static_cast<Eigen::Index>(q.size());
-            rFactor.col(col).head(col) = coeff;
-            rFactor(col, col) = remaining;
-            q.push_back(u / remaining);
-            keep.push_back(j);
-        }
-        record.filteredColumns = filtered;
-        record.quasiNewtonColumns = static_cast<int>(keep.size());
-        if (keep.empty()) {
+        const FilteredQr f = filteredQr(all);
+        if (f.q.empty()) {
             return {};
         }
-        const auto m = static_cast<Eigen::Index>(keep.size());
-        // min ||V alpha + r||: R alpha = -Q^T r, then d^{k+1} = d~^k + W alpha.
-        Vector rhs(m);
-        for (Eigen::Index i = 0; i < m; ++i) {
-            rhs(i) = -q[static_cast<std::size_t>(i)].dot(r);
-        }
-        const Vector alpha =
-            rFactor.topLeftCorner(m, m).triangularView<Eigen::Upper>().solve(rhs);
+        // min ||V alpha + r||: alpha = -R⁻¹Qᵀ r, then d^{k+1} = d~^k + W alpha.
+        const Vector alpha = leastSquares(f, r);
         Vector next = dTilde;
-        for (Eigen::Index i = 0; i < m; ++i) {
-            next += alpha(i) * all.w[keep[static_cast<std::size_t>(i)]];
+        for (std::size_t i = 0; i < f.w.size(); ++i) {
+            next -= alpha(static_cast<Eigen::Index>(i)) * f.w[i];
         }
         return next;
+    }
+
+    /// H_k = H_0 + (W - H_0 V) R⁻¹Qᵀ with this step's columns (H_0 the carried Jacobian).
+    Eigen::MatrixXd multiVectorJacobian() {
+        Eigen::MatrixXd h = haveCarriedJacobian ? carriedJacobian : Eigen::MatrixXd::Zero(size, size);
+        const FilteredQr f = filteredQr(stepColumns());
+        const auto m = static_cast<Eigen::Index>(f.q.size());
+        if (m == 0) return h;
+        Eigen::MatrixXd update(size, m);  // W - H_0 V
+        Eigen::MatrixXd q(size, m);
+        for (Eigen::Index i = 0; i < m; ++i) {
+            update.col(i) = f.w[static_cast<std::size_t>(i)] - h * f.v[static_cast<std::size_t>(i)];
+            q.col(i) = f.q[static_cast<std::size_t>(i)];
+        }
+        // (W - H_0 V) R⁻¹ Qᵀ: solve from the right with the upper-triangular R.
+        const Eigen::MatrixXd scaled = f.r.transpose().triangularView<Eigen::Lower>().solve(update.transpose()).transpose();
+        h.noalias() += scaled * q.transpose();
+        return h;
+    }
+
+    Vector multiVectorStep(const Vector& r, const Vector& dTilde) {
+        if (!haveCarriedJacobian && residuals.size() < 2) return {};
+        return dTilde - multiVectorJacobian() * r;
     }
 };
 
@@ -216,7 +261,7 @@ std::vector<double> FixedPointCoupling::iterate(std::span<const double> dSpan,
            << " m; lower omega0, use Aitken or IQN-ILS, or reduce the time step";
         throw NumericalError(FailureKind::CouplingDiverged, os.str(), s.record.step, k);
     }
-    if (cfg.scheme == CouplingScheme::IqnIls) {
+    if (cfg.scheme == CouplingScheme::IqnIls || cfg.scheme == CouplingScheme::IqnImvj) {
         s.residuals.push_back(r);
         s.dTildes.push_back(dTilde);
     }
@@ -275,7 +320,9 @@ std::vector<double> FixedPointCoupling::iterate(std::span<const double> dSpan,
             break;
         }
         case CouplingScheme::IqnIls:
-            next = s.quasiNewton(r, dTilde);
+        case CouplingScheme::IqnImvj:
+            next = cfg.scheme == CouplingScheme::IqnIls ? s.quasiNewton(r, dTilde) : s.multiVectorStep(r, dTilde);
+            // Without a Jacobian yet: relax with omega0 (recorded; 0 marks a quasi-Newton step).
             if (next.size() == 0) {
                 next = d + cfg.omega0 * r;
                 s.record.omegas.push_back(cfg.omega0);
@@ -326,6 +373,11 @@ const CouplingStepRecord& FixedPointCoupling::endStep() {
                               ? std::copysign(s.settings.omegaMax, s.omega)
                               : s.omega;
         s.haveLastStepOmega = true;
+    }
+    // The same for the carried Jacobian: a step that ran out of iterations leaves it alone.
+    if (s.settings.scheme == CouplingScheme::IqnImvj && s.record.converged && s.residuals.size() >= 2) {
+        s.carriedJacobian = s.multiVectorJacobian();
+        s.haveCarriedJacobian = true;
     }
     // Only a converged step's secant pairs are kept: those of a step that ran out of
     // iterations may come from far outside the region where the map is near linear, and

@@ -126,6 +126,7 @@ model::Numerics numerics(const json& n) {
     out.coupling.scheme = scheme == "explicit" ? model::Coupling::Scheme::Explicit
                           : scheme == "gauss-seidel" ? model::Coupling::Scheme::GaussSeidel
                           : scheme == "iqn-ils" ? model::Coupling::Scheme::IqnIls
+                          : scheme == "iqn-imvj" ? model::Coupling::Scheme::IqnImvj
                                                 : model::Coupling::Scheme::Aitken;
     out.coupling.tolerance = c["tolerance"];
     out.coupling.maxIterations = c["maxIterations"];

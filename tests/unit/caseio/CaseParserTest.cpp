@@ -82,6 +82,8 @@ TEST(CaseParser, HeathcoteWingIsAHeavingPlate) {
     EXPECT_NEAR(M_PI * c.motion.frequency * c.geometry.rootChord / c.flow.freeStream.x, 1.82, 0.005);
     EXPECT_NEAR(2.0 * c.motion.frequency * c.motion.heaveAmplitude / c.flow.freeStream.x, 0.20, 0.005);
     EXPECT_EQ(c.stepCount(), 160);
+    // The multi-vector quasi-Newton: 2.8 coupling iterations a step against Aitken's 5.2.
+    EXPECT_EQ(c.numerics.coupling.scheme, mantafsi::model::Coupling::Scheme::IqnImvj);
 }
 
 TEST(CaseParser, PressureTimeDerivativeDefaultsToBdf2AndTakesBdf1) {

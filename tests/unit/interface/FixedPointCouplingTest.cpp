@@ -250,6 +250,24 @@ TEST(FixedPointCoupling, IqnIlsStartsWithOmega0ThenTakesQuasiNewtonSteps) {
     EXPECT_TRUE(rec.converged);
 }
 
+TEST(FixedPointCoupling, IqnImvjRelaxesOnlyUntilItHasAJacobianThenStartsStepsWithIt) {
+    CouplingSettings cfg;
+    cfg.scheme = CouplingScheme::IqnImvj;
+    cfg.omega0 = 0.1;
+    FixedPointCoupling c(1, cfg);
+    const auto first = runStep(c, 0, affine(-2.0, 1.0));
+    ASSERT_GE(first.omegas.size(), 1u);
+    EXPECT_EQ(first.omegas[0], 0.1);
+    EXPECT_EQ(first.iterations, 3);  // as IQN-ILS: one relaxed step, then the secant
+    EXPECT_TRUE(first.converged);
+    // The next step of the same slope: the carried Jacobian is exact, no relaxation is needed.
+    const auto second = runStep(c, 1, affine(-2.0, 3.0));
+    ASSERT_GE(second.omegas.size(), 1u);
+    EXPECT_EQ(second.omegas[0], 0.0);
+    EXPECT_EQ(second.iterations, 2);
+    EXPECT_TRUE(second.converged);
+}
+
 TEST(FixedPointCoupling, AitkenAndIqnIlsSolveANonlinearMapIqnIlsInFewerEvaluations) {
     // d~_i = -c_i d_i + 0.5 sin(d_{i+1}) + 1 + 0.2 d_i^2 / (1 + d_i^2), slopes c_i from 0.5 to 8:
     // divergent without relaxation, and no single omega suits every component.

@@ -263,6 +263,50 @@ TEST(AddedMassModelProblem, IqnIlsSolvesLinearMapsInAtMostNPlusTwoEvaluations) {
     }
 }
 
+TEST(AddedMassModelProblem, IqnImvjCarriesTheJacobianOfALinearMapToLaterSteps) {
+    // The same kind of map, d -> A d + b_n, with b_n changing from step to step: the first step
+    // learns A's inverse-Jacobian on the span of its columns (at most n + 2 evaluations, as
+    // IQN-ILS), and a later step whose first residual lies in that span converges at its second
+    // evaluation. IQN-ILS without reuse starts again from nothing in every step.
+    std::mt19937 gen(7);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    const int n = 10;
+    MatrixXd g(n, n), cm(n, n);
+    for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+            g(i, j) = 0.1 * normal(gen);
+            cm(i, j) = normal(gen);
+        }
+    }
+    const MatrixXd a = -(MatrixXd::Identity(n, n) + g).lu().solve(20.0 * cm * cm.transpose() / n + MatrixXd::Identity(n, n));
+    int ilsLater = 0, imvjLater = 0, imvjFirst = 0;
+    for (const CouplingScheme which : {CouplingScheme::IqnIls, CouplingScheme::IqnImvj}) {
+        CouplingSettings cfg = scheme(which);
+        cfg.reuseSteps = 0;
+        FixedPointCoupling c(n, cfg);
+        for (int step = 0; step < 6; ++step) {
+            VectorXd b(n);
+            for (int i = 0; i < n; ++i) b(i) = normal(gen);
+            std::vector<double> d = c.beginStep(step);
+            for (;;) {
+                d = c.iterate(d, toStd(a * toEigen(d) + b));
+                if (c.stepFinished()) break;
+            }
+            const CouplingStepRecord& rec = c.endStep();
+            const VectorXd exact = (MatrixXd::Identity(n, n) - a).lu().solve(b);
+            EXPECT_TRUE(rec.converged);
+            EXPECT_LT((toEigen(d) - exact).norm(), 1e-6 * exact.norm());
+            if (step == 0 && which == CouplingScheme::IqnImvj) imvjFirst = rec.iterations;
+            if (step > 0) (which == CouplingScheme::IqnIls ? ilsLater : imvjLater) = std::max(which == CouplingScheme::IqnIls ? ilsLater : imvjLater, rec.iterations);
+        }
+    }
+    std::printf("[ IQN-IMVJ ] n = %d: first step %d evaluations; later steps at most %d (IQN-ILS: %d)\n", n, imvjFirst,
+                imvjLater, ilsLater);
+    EXPECT_LE(imvjFirst, n + 2);
+    EXPECT_LE(imvjLater, 2);
+    EXPECT_GT(ilsLater, 2);
+}
+
 TEST(AddedMassModelProblem, IqnIlsOnTheTwoDofProblemReusesPastStepsWithTheQrFilter) {
     for (const double ratio : {0.1, 1.0, 10.0, 100.0}) {
         CouplingSettings noReuse = scheme(CouplingScheme::IqnIls);

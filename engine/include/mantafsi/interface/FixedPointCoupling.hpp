@@ -25,6 +25,14 @@ enum class CouplingScheme {
     /// d^{k+1} = d~^k + W alpha. Without any column (first iteration of the first step, or
     /// reuseSteps = 0) it relaxes with omega0.
     IqnIls,
+    /// Interface quasi-Newton with a multi-vector inverse Jacobian (Lindner et al. 2015): a dense
+    /// approximation H of dd~/dr carried from step to step, updated in each step with this
+    /// step's columns only, H_k = H_0 + (W - H_0 V)(VᵀV)⁻¹Vᵀ (QR2-filtered, newest first), and
+    /// d^{k+1} = d~^k - H_k r^k. H_0 is the H of the last converged step (steps that ran out of
+    /// iterations leave it alone), so the stiff modes learnt once keep their slopes across the
+    /// steps where IQN-ILS starts afresh; IQN-ILS is the case H_0 = 0. While H_0 is still zero
+    /// (the first step) the first iteration relaxes with omega0. Memory n² doubles.
+    IqnImvj,
 };
 
 /// Extrapolation of the step's first guess d^0 from the converged d of earlier steps

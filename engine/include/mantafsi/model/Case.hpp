@@ -161,7 +161,7 @@ struct FastSummation {
 
 /// Partitioned-coupling controls (SPEC §5).
 struct Coupling {
-    enum class Scheme { Explicit, GaussSeidel, Aitken, IqnIls };
+    enum class Scheme { Explicit, GaussSeidel, Aitken, IqnIls, IqnImvj };
     enum class OnNonConvergence { Warn, Fail };
     Scheme scheme = Scheme::Aitken;
     Real tolerance = 1.0e-4;            ///< ε_FSI on the relative residual ‖r‖ / max(‖d‖, reference length · 1e-3).

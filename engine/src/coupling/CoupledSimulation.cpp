@@ -106,6 +106,7 @@ struct CoupledSimulation::Impl {
 
     // Structural interface: beam points, then plate nodes, then body points.
     std::vector<InterfaceNode> beamNodes;
+    int rootBeamNode = -1;  // structure.inPlaneLoads root: the motor's node in beamNodes, else -1
     std::vector<structure::NodeId> plateNodes;
     BeamInterfacePoints beamLayout;
     std::vector<Vec3> bodyPoints0;
@@ -195,6 +196,11 @@ struct CoupledSimulation::Impl {
                 plateNodes.push_back(in.node);
             }
         }
+        if (kase.structure.inPlaneLoads == model::Structure::InPlaneLoads::Root && kase.structure.motor) {
+            for (std::size_t k = 0; k < beamNodes.size(); ++k)
+                if (beamNodes[k].caseNodeId == kase.structure.motor->node) rootBeamNode = static_cast<int>(k);
+            MANTAFSI_ASSERT(rootBeamNode >= 0, "inPlaneLoads root: the motor's node " << kase.structure.motor->node << " is not a beam node");
+        }
         if (!frames.empty()) {
             BeamPointOptions bo;
             bo.targetPointCount = std::max(3, kase.structure.interfacePoints - static_cast<int>(bodyPoints0.size()));
@@ -209,16 +215,19 @@ struct CoupledSimulation::Impl {
         MANTAFSI_ASSERT(!sources0.empty(), "no structural interface points");
         std::vector<Vec3> targets;
         for (int i : finNodes) targets.push_back(nodes0[static_cast<std::size_t>(i)]);
-        // Support radius: three quarters of the interface's extent. A spacing-based radius is too
-        // small along a skeleton of beams (points far apart across the fin, close along each beam)
-        // and leaves fluid nodes between ribs seeing only the polynomial.
+        // Support radius: a fraction of the interface's extent (structure.mappingSupport). A
+        // spacing-based radius is too small along a skeleton of beams (points far apart across the
+        // fin, close along each beam) and leaves fluid nodes between ribs seeing only the
+        // polynomial; a very wide one makes every point's weight reach the whole fin, and Φᵀ then
+        // puts large opposite loads on distant points of a weak beam (±800 N on the manta spar's
+        // tip and its node 14 for 250 N on the outer fin at 0.75; the manta presets use 0.4).
         Vec3 lo = sources0.front(), hi = sources0.front();
         for (const auto& p : sources0) {
             lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
             hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
         }
         RbfMappingOptions mo;
-        mo.supportRadius = 0.75 * norm(hi - lo);
+        mo.supportRadius = kase.structure.mappingSupport * norm(hi - lo);
         mapping.emplace(sources0, targets, mo);
         coupling.emplace(static_cast<int>(3 * sources0.size()), couplingSettings(kase));
     }
@@ -254,8 +263,8 @@ struct CoupledSimulation::Impl {
 
     /// Strip-theory added mass of the fin (a flat plate of local chord c heaving normal to
     /// itself carries ρπc²/4 per unit span, i.e. ρπc/4 per unit planform area), lumped on the
-    /// fluid nodes, moved to the nearest structural interface node and put there as a mass
-    /// m n nᵀ normal to the fin at rest. Translations only: the reference acceleration of
+    /// fluid nodes, carried to the structural interface nodes by the mapping's own weights and
+    /// put there as a mass m n nᵀ normal to the fin at rest. Translations only: the reference acceleration of
     /// each node is then the Newmark acceleration of its interface point, a function of the
     /// iterated displacement d alone, so the fixed-point map keeps no memory of earlier
     /// iterations and the added term vanishes exactly at convergence.
@@ -300,17 +309,30 @@ struct CoupledSimulation::Impl {
         double bodyMass = 0.0;  // body panels move with the (rigid, heaving) body
         if (freeBody)
             for (int i : bodyNodes) bodyMass += nodeMass(i);
-        std::vector<double> mass(candidates.size(), 0.0);
-        for (int i : finNodes) {
-            const double m = nodeMass(i);
-            // The nearest node takes it: the RBF weights, exact for forces, are signed and
-            // large with a wide support, and clipping them would not conserve the mass.
-            const Vec3& x = nodes0[static_cast<std::size_t>(i)];
-            std::size_t best = 0;
-            for (std::size_t k = 1; k < candidates.size(); ++k) {
-                if (norm2(sources0[candidates[k]] - x) < norm2(sources0[candidates[best]] - x)) best = k;
+        // A node whose interface points all move by δ moves fluid node i by w δ through the
+        // mapping, w = Σ_p Φ_ip over its points: it carries Σ_i m_i w², the node's diagonal block of
+        // the consistent added mass Φᵀ M Φ. Lumping each fluid node on its nearest interface node
+        // instead ignored where the wide-support weights actually send a node's motion, and left
+        // the manta's outer spar with a fraction of the mass it moves.
+        std::vector<std::vector<std::size_t>> pointsOf(candidates.size());
+        for (std::size_t k = 0; k < candidates.size(); ++k) {
+            if (candidates[k] >= beamLayout.points.size()) {
+                pointsOf[k].push_back(candidates[k]);
+                continue;
             }
-            mass[best] += m;
+            const int node = beamLayout.node[candidates[k]];
+            for (std::size_t p = 0; p < beamLayout.points.size(); ++p)
+                if (beamLayout.node[p] == node) pointsOf[k].push_back(p);
+        }
+        std::vector<double> mass(candidates.size(), 0.0);
+        for (std::size_t t = 0; t < finNodes.size(); ++t) {
+            const double m = nodeMass(finNodes[t]);
+            if (m <= 0.0) continue;
+            for (std::size_t k = 0; k < candidates.size(); ++k) {
+                double w = 0.0;
+                for (std::size_t p : pointsOf[k]) w += mapping->weight(static_cast<int>(t), static_cast<int>(p));
+                mass[k] += m * w * w;
+            }
         }
         const Vec3 ez{0.0, 0.0, 1.0};  // the fins and the plate lie in z = const at rest
         for (std::size_t k = 0; k < candidates.size(); ++k) {
@@ -439,8 +461,14 @@ struct CoupledSimulation::Impl {
 
         std::size_t offset = 0;
         if (!beamNodes.empty()) {
-            const std::vector<Vec3> beamForces(fs.begin(), fs.begin() + static_cast<long>(beamLayout.points.size()));
-            const auto loads = reduceToNodalLoads(beamLayout, stepFrames, beamForces);
+            std::vector<Vec3> beamForces(fs.begin(), fs.begin() + static_cast<long>(beamLayout.points.size()));
+            // structure.inPlaneLoads root: a skin stiff in its plane takes that part to the root.
+            const NodalLoad toRoot = rootBeamNode >= 0 ? takeInPlaneLoads(beamLayout, stepFrames, beamForces, rootBeamNode) : NodalLoad{};
+            auto loads = reduceToNodalLoads(beamLayout, stepFrames, beamForces);
+            if (rootBeamNode >= 0) {
+                loads[static_cast<std::size_t>(rootBeamNode)].force += toRoot.force;
+                loads[static_cast<std::size_t>(rootBeamNode)].moment += toRoot.moment;
+            }
             for (std::size_t n = 0; n < beamNodes.size(); ++n) {
                 sys.setNodalForce(beamNodes[n].node, loads[n].force);
                 sys.setNodalMoment(beamNodes[n].node, loads[n].moment);

@@ -208,6 +208,28 @@ std::vector<NodalLoad> reduceToNodalLoads(const BeamInterfacePoints& layout,
     return loads;
 }
 
+NodalLoad takeInPlaneLoads(const BeamInterfacePoints& layout,
+                           std::span<const NodeFrame> current,
+                           std::span<Vec3> pointForces,
+                           int root) {
+    MANTAFSI_ASSERT(static_cast<int>(current.size()) == layout.nodeCount,
+                    "current frames " << current.size() << ", nodes " << layout.nodeCount);
+    MANTAFSI_ASSERT(pointForces.size() == layout.points.size(),
+                    "forces " << pointForces.size() << ", points " << layout.points.size());
+    MANTAFSI_ASSERT(root >= 0 && root < layout.nodeCount, "root " << root << ", nodes " << layout.nodeCount);
+    const std::vector<Vec3> at = interfacePointPositions(layout, current);
+    const Vec3 pivot = current[static_cast<std::size_t>(root)].position;
+    NodalLoad out;
+    for (std::size_t p = 0; p < pointForces.size(); ++p) {
+        const Vec3 n = current[static_cast<std::size_t>(layout.node[p])].sectionZ;
+        const Vec3 inPlane = pointForces[p] - dot(pointForces[p], n) * n;
+        pointForces[p] -= inPlane;
+        out.force += inPlane;
+        out.moment += cross(at[p] - pivot, inPlane);
+    }
+    return out;
+}
+
 std::vector<double> flatten(std::span<const Vec3> v) {
     std::vector<double> out(3 * v.size());
     for (std::size_t i = 0; i < v.size(); ++i) {

@@ -75,6 +75,8 @@ model::Structure structure(const json& s) {
     out.finMassScale = s["finMassScale"];
     out.bodyMassScale = s["bodyMassScale"];
     out.interfacePoints = s["interfacePoints"];
+    out.inPlaneLoads = s["inPlaneLoads"] == "root" ? model::Structure::InPlaneLoads::Root : model::Structure::InPlaneLoads::Skeleton;
+    out.mappingSupport = s["mappingSupport"];
     out.rayleighAlpha = s["rayleighAlpha"];
     out.rayleighBeta = s["rayleighBeta"];
     out.gravity = vec3(s["gravity"]);

@@ -140,6 +140,9 @@ private:
             if (!bodies.count(body)) fail("/structure/motor/body", "found \"", body, "\", which is not in /structure/rigidBodies");
             if (norm3(m["axis"]) == 0.0) fail("/structure/motor/axis", "found the zero vector; the axis needs a direction");
         }
+        if (s["inPlaneLoads"] == "root" && !s.contains("motor")) {
+            fail("/structure/inPlaneLoads", "found \"root\" but /structure/motor is missing; the fins' in-plane load goes to the motor's node (add the motor or use \"skeleton\")");
+        }
         if (s["bodyFreedom"] == "free-z" && bodies.empty()) {
             fail("/structure/bodyFreedom", "found \"free-z\" but the case has no rigid body to free; add one to /structure/rigidBodies");
         }

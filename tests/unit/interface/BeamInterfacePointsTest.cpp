@@ -215,6 +215,46 @@ TEST(BeamInterfacePoints, FluidForcesReachTheNodesWithTotalForceAndMomentConserv
     EXPECT_LT(norm(moment - mn), kRoundOff * scale);
 }
 
+TEST(BeamInterfacePoints, InPlaneLoadsTakenToTheRootKeepTheResultantAndLeaveNormalForces) {
+    const Skeleton s;
+    const auto layout = makeBeamInterfacePoints(s.nodes, s.beam, baseline());
+    std::vector<NodeFrame> current;
+    for (const auto& n : s.nodes) {  // deformed, each node turned differently
+        const double a = 0.4 * n.position.y - 0.2 * n.position.x;
+        const Vec3 ax = normalized(Vec3{0.7, -0.4, 0.3});
+        current.push_back({n.position + Vec3{0.05 * a, 0.0, a * a}, rotate(ax, a, n.sectionY), rotate(ax, a, n.sectionZ)});
+    }
+    std::mt19937 gen(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<Vec3> forces;
+    for (std::size_t p = 0; p < layout.points.size(); ++p) forces.push_back({u(gen), u(gen), u(gen)});
+    const auto before = reduceToNodalLoads(layout, current, forces);
+    std::vector<Vec3> normal = forces;
+    const int root = 0;
+    const NodalLoad toRoot = takeInPlaneLoads(layout, current, normal, root);
+    auto after = reduceToNodalLoads(layout, current, normal);
+    after[root].force += toRoot.force;
+    after[root].moment += toRoot.moment;
+    // Same resultant force and moment (about the origin) on the structure.
+    Vec3 f0, m0, f1, m1;
+    for (std::size_t n = 0; n < before.size(); ++n) {
+        f0 += before[n].force;
+        m0 += cross(current[n].position, before[n].force) + before[n].moment;
+        f1 += after[n].force;
+        m1 += cross(current[n].position, after[n].force) + after[n].moment;
+    }
+    double scale = 0.0;
+    for (const auto& f : forces) scale += norm(f);
+    EXPECT_LT(norm(f0 - f1), kRoundOff * scale);
+    EXPECT_LT(norm(m0 - m1), kRoundOff * scale);
+    // Every point keeps exactly its force's component along its node's section z axis.
+    for (std::size_t p = 0; p < forces.size(); ++p) {
+        const Vec3 n = current[static_cast<std::size_t>(layout.node[p])].sectionZ;
+        EXPECT_LT(norm(normal[p] - dot(forces[p], n) * n), kRoundOff * norm(forces[p])) << "point " << p;
+    }
+    EXPECT_GT(norm(toRoot.force), 0.1 * scale / static_cast<double>(forces.size()));
+}
+
 TEST(BeamInterfacePoints, FlattenRoundTrips) {
     const std::vector<Vec3> v = {{1, 2, 3}, {4, 5, 6}};
     const auto f = flatten(v);

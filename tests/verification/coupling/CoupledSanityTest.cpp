@@ -192,19 +192,26 @@ TEST(CoupledSimulation, MantaInterfaceMappingHasNoLargeWeights) {
 }
 
 // The manta-bot baseline with the fin masses of SPEC §8.1 (~1e2-1e3 times lighter than the
-// water they move): its preset couples with IQN-ILS and the added-mass preconditioner, and the
-// steps after the impulsive start of the reference start-up law converge. (Plain Aitken or
-// IQN-ILS stall or diverge from the first step.)
-TEST(CoupledSimulation, MantaBaselineWithTheRealFinMassesConverges) {
-    const model::Case c = presetCase("manta-baseline", 3 * 0.025);
+// water they move) through both stroke reversals of its first cycle (64 steps, t = 1.6 s): its
+// preset couples with IQN-ILS and the added-mass preconditioner, takes the in-plane load to the
+// fin root and maps with a support of 0.4 of the interface's extent. Every step after the
+// impulsive start of the reference start-up law converges. Regression for the setup before,
+// which failed here (t = 1.525 s) after its coupling ran out of iterations at each reversal.
+// (Plain Aitken or IQN-ILS without the preconditioner stall or diverge from the first step.)
+TEST(CoupledSimulation, MantaBaselineWithTheRealFinMassesConvergesThroughBothStrokeReversals) {
+    const model::Case c = presetCase("manta-baseline", 64 * 0.025);
     const auto steps = run(c);
-    ASSERT_EQ(steps.size(), 3u);
+    ASSERT_EQ(steps.size(), 64u);
+    double iterations = 0.0;
     for (std::size_t k = 1; k < steps.size(); ++k) {
         EXPECT_TRUE(steps[k].fsiConverged) << "step " << k + 1;
-        EXPECT_LE(steps[k].fsiIterations, 25) << "step " << k + 1;
         EXPECT_TRUE(std::isfinite(steps[k].force.z));
-        EXPECT_LT(std::abs(steps[k].force.z), 1e4) << "step " << k + 1;
+        EXPECT_LT(std::abs(steps[k].force.z), 5e3) << "step " << k + 1;
+        iterations += steps[k].fsiIterations;
     }
+    iterations /= static_cast<double>(steps.size() - 1);
+    std::printf("manta-baseline, steps 2-64: %.1f coupling iterations a step\n", iterations);
+    EXPECT_LT(iterations, 12.0);
 }
 
 // Issue 5 sanity check: with a very stiff skeleton the coupled run is the prescribed rigid-motion

@@ -86,6 +86,15 @@ std::vector<NodalLoad> reduceToNodalLoads(const BeamInterfacePoints& layout,
                                           std::span<const NodeFrame> current,
                                           std::span<const Vec3> pointForces);
 
+/// Takes the in-plane part of point forces to one node, as a skin stiff in its own plane would
+/// carry it: each point keeps its force's component along its node's section z axis (the fin's
+/// normal for a fin skeleton); the rest is removed from pointForces and returned as one force and
+/// its moment about node `root`'s current position (statically equivalent: total force and
+/// moment about any point are unchanged once the result is applied at the root).
+NodalLoad takeInPlaneLoads(const BeamInterfacePoints& layout,
+                           std::span<const NodeFrame> current,
+                           std::span<Vec3> pointForces,
+                           int root);
 /// Flattens 3-vectors to [x0, y0, z0, x1, ...] (interface vectors of the coupling schemes).
 std::vector<double> flatten(std::span<const Vec3> v);
 /// Inverse of flatten; the size must be a multiple of three.

@@ -111,6 +111,12 @@ struct Structure {
     Real finMassScale = 1.0;            ///< Multiplies the density (mass) of every flexible element.
     Real bodyMassScale = 1.0;           ///< Multiplies the rigid bodies' mass and inertia.
     int interfacePoints = 80;           ///< Structural interface points for the RBF mapping.
+    /// Where the part of the mapped fluid load in the fins' plane goes: on the skeleton's points
+    /// (as mapped), or to the motor's node as by a skin stiff in its plane (statically equivalent).
+    enum class InPlaneLoads { Skeleton, Root };
+    InPlaneLoads inPlaneLoads = InPlaneLoads::Skeleton;
+    /// RBF support radius as a fraction of the diagonal of the interface points' bounding box.
+    Real mappingSupport = 0.75;
     Real rayleighAlpha = 0.0;           ///< Mass-proportional damping, 1/s.
     Real rayleighBeta = 0.0;            ///< Stiffness-proportional damping, s.
     Vec3 gravity{0.0, 0.0, 0.0};        ///< m/s²; off by default (neutral buoyancy).

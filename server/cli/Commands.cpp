@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <mutex>
@@ -223,6 +224,15 @@ std::string csvCell(const nlohmann::json& v) {
     return v.dump();
 }
 
+/// |mean force| of a summary's cycle block (N; null when absent), the quantity of SPEC §9's
+/// mesh-independence study.
+nlohmann::json meanForceMagnitude(const nlohmann::json& cycle) {
+    if (!cycle.is_object() || !cycle.contains("meanForce") || !cycle["meanForce"].is_array()) return nullptr;
+    double sum = 0.0;
+    for (const auto& c : cycle["meanForce"]) sum += c.get<double>() * c.get<double>();
+    return std::sqrt(sum);
+}
+
 int commandSweep(const std::string& baseArg, const std::vector<std::string>& varySpecs, const std::string& sweepFile,
                  const std::string& outDir, int parallel, bool quiet) {
     nlohmann::json sweep;
@@ -330,7 +340,7 @@ int commandSweep(const std::string& baseArg, const std::vector<std::string>& var
     std::ostringstream csv;
     csv << std::setprecision(10) << "case";
     for (const auto& a : expansion.axes) csv << ',' << a;
-    csv << ",status,CT,efficiency,CT_all_cycles,efficiency_all_cycles,heave_amplitude_m,fsi_iterations_mean,fsi_iterations_max,"
+    csv << ",status,CT,efficiency,CT_all_cycles,efficiency_all_cycles,heave_amplitude_m,mean_force_N,fsi_iterations_mean,fsi_iterations_max,"
            "fsi_unconverged_steps,wall_s,failure\n";
     bool allOk = true;
     for (std::size_t i = 0; i < n; ++i) {
@@ -343,7 +353,7 @@ int commandSweep(const std::string& baseArg, const std::vector<std::string>& var
         const nlohmann::json fsi = get(s, "fsi");
         csv << ',' << csvCell(get(s, "status")) << ',' << csvCell(get(s, "thrustCoefficient")) << ',' << csvCell(get(s, "efficiency")) << ','
             << csvCell(get(all, "thrustCoefficient")) << ',' << csvCell(get(all, "efficiency")) << ',' << csvCell(get(s, "heaveAmplitude"))
-            << ',' << csvCell(get(fsi, "iterationsMean")) << ',' << csvCell(get(fsi, "iterationsMax")) << ','
+            << ',' << csvCell(meanForceMagnitude(get(s, "lastCycle"))) << ',' << csvCell(get(fsi, "iterationsMean")) << ',' << csvCell(get(fsi, "iterationsMax")) << ','
             << csvCell(get(fsi, "unconvergedSteps")) << ',' << csvCell(get(get(s, "wallTime"), "total")) << ',' << o.failureKind << '\n';
         allOk &= o.status == runner::Outcome::Status::Completed;
     }

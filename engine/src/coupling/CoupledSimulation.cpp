@@ -264,10 +264,10 @@ struct CoupledSimulation::Impl {
     /// Strip-theory added mass of the fin (a flat plate of local chord c heaving normal to
     /// itself carries ρπc²/4 per unit span, i.e. ρπc/4 per unit planform area), lumped on the
     /// fluid nodes, carried to the structural interface nodes by the mapping's own weights and
-    /// put there as a mass m n nᵀ normal to the fin at rest. Translations only: the reference acceleration of
-    /// each node is then the Newmark acceleration of its interface point, a function of the
-    /// iterated displacement d alone, so the fixed-point map keeps no memory of earlier
-    /// iterations and the added term vanishes exactly at convergence.
+    /// put there as a mass m n nᵀ normal to the fin at rest. Translations only: the reference
+    /// acceleration of each node is then the Newmark acceleration of its interface point, a
+    /// function of the iterated displacement d alone, so the fixed-point map keeps no memory of
+    /// earlier iterations and the added term vanishes exactly at convergence.
     void buildAddedInertia(double factor) {
         // The structural points that coincide with nodes: beam node points, plate nodes.
         std::vector<std::size_t> candidates;

@@ -81,12 +81,11 @@ struct FixedPointCoupling::Impl {
         return c;
     }
 
-    /// The QR2-filtered thin QR factorisation of the columns V (kept columns and the matching W).
+    /// The QR2-filtered thin QR factorisation of the columns V: V(:, keep) = Q R.
     struct FilteredQr {
         std::vector<Vector> q;
         Eigen::MatrixXd r;
-        std::vector<Vector> w;
-        std::vector<Vector> v;
+        std::vector<std::size_t> keep;  // indices of the kept columns
     };
 
     FilteredQr filteredQr(const Columns& all) {
@@ -113,8 +112,7 @@ struct FixedPointCoupling::Impl {
             rFactor.col(col).head(col) = coeff;
             rFactor(col, col) = remaining;
             f.q.push_back(u / remaining);
-            f.w.push_back(all.w[j]);
-            f.v.push_back(all.v[j]);
+            f.keep.push_back(j);
         }
         const auto m = static_cast<Eigen::Index>(f.q.size());
         f.r = rFactor.topLeftCorner(m, m);
@@ -145,25 +143,32 @@ struct FixedPointCoupling::Impl {
         if (f.q.empty()) {
             return {};
         }
-        // min ||V alpha + r||: alpha = -R⁻¹Qᵀ r, then d^{k+1} = d~^k + W alpha.
-        const Vector alpha = leastSquares(f, r);
-        Vector next = dTilde;
-        for (std::size_t i = 0; i < f.w.size(); ++i) {
-            next -= alpha(static_cast<Eigen::Index>(i)) * f.w[i];
-        }
-        return next;
+        // min ||V alpha + r||: alpha = -R⁻¹Qᵀ r, so d^{k+1} = d~^k + W alpha = d~^k - W R⁻¹Qᵀ r.
+        return dTilde - keptCombination(all.w, f, leastSquares(f, r));
     }
 
-    /// H_k = H_0 + (W - H_0 V) R⁻¹Qᵀ with this step's columns (H_0 the carried Jacobian).
+    /// Σ_i c_i x[keep_i]: the kept columns of `x` (V or W) combined with coefficients c.
+    Vector keptCombination(const std::vector<Vector>& x, const FilteredQr& f, const Vector& c) const {
+        Vector sum = Vector::Zero(size);
+        for (std::size_t i = 0; i < f.keep.size(); ++i) {
+            sum += c(static_cast<Eigen::Index>(i)) * x[f.keep[i]];
+        }
+        return sum;
+    }
+
+    /// H_k = H_0 + (W - H_0 V) R⁻¹Qᵀ with this step's columns (H_0 the carried Jacobian); formed
+    /// once per converged step, to carry it into the next.
     Eigen::MatrixXd multiVectorJacobian() {
         Eigen::MatrixXd h = haveCarriedJacobian ? carriedJacobian : Eigen::MatrixXd::Zero(size, size);
-        const FilteredQr f = filteredQr(stepColumns());
+        const Columns c = stepColumns();
+        const FilteredQr f = filteredQr(c);
         const auto m = static_cast<Eigen::Index>(f.q.size());
         if (m == 0) return h;
         Eigen::MatrixXd update(size, m);  // W - H_0 V
         Eigen::MatrixXd q(size, m);
         for (Eigen::Index i = 0; i < m; ++i) {
-            update.col(i) = f.w[static_cast<std::size_t>(i)] - h * f.v[static_cast<std::size_t>(i)];
+            const std::size_t j = f.keep[static_cast<std::size_t>(i)];
+            update.col(i) = c.w[j] - h * c.v[j];
             q.col(i) = f.q[static_cast<std::size_t>(i)];
         }
         // (W - H_0 V) R⁻¹ Qᵀ: solve from the right with the upper-triangular R.
@@ -172,9 +177,16 @@ struct FixedPointCoupling::Impl {
         return h;
     }
 
+    /// d~ - H_k r without forming H_k: with c = R⁻¹Qᵀ r, H_k r = W c + H_0 (r - V c), one
+    /// product with the dense H_0 per iteration instead of one per column.
     Vector multiVectorStep(const Vector& r, const Vector& dTilde) {
         if (!haveCarriedJacobian && residuals.size() < 2) return {};
-        return dTilde - multiVectorJacobian() * r;
+        const Columns cols = stepColumns();
+        const FilteredQr f = filteredQr(cols);
+        const Vector c = leastSquares(f, r);  // empty when no column is kept
+        Vector step = keptCombination(cols.w, f, c);
+        if (haveCarriedJacobian) step.noalias() += carriedJacobian * (r - keptCombination(cols.v, f, c));
+        return dTilde - step;
     }
 };
 

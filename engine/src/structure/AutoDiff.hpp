@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 namespace mantafsi::structure::ad {
 
@@ -130,6 +131,138 @@ Dual<T, N> atan2(const Dual<T, N>& y, const Dual<T, N>& x) {
     return r;
 }
 
+/// Second-order forward mode in N variables: a value with its gradient and its Hessian (upper
+/// triangle, packed row by row). An energy evaluated once in Jet2 gives the exact Hessian with
+/// N (N + 1) / 2 second-order entries and one product rule per operation, where
+/// Dual<Dual<double, N>, N> carries N^2 entries through nested rules: about a third of the cost
+/// for the 9 local coordinates of a beam.
+template <int N>
+struct Jet2 {
+    static constexpr int kH = N * (N + 1) / 2;
+    double v = 0.0;
+    std::array<double, N> g{};
+    std::array<double, kH> h{};
+    Jet2() = default;
+    Jet2(double c) : v(c) {}  // NOLINT(google-explicit-constructor): constants mix freely
+    /// The variable number i at value x0.
+    static Jet2 variable(int i, double x0) {
+        Jet2 r(x0);
+        r.g[i] = 1.0;
+        return r;
+    }
+};
+
+template <int N>
+double value(const Jet2<N>& x) { return x.v; }
+
+template <int N>
+Jet2<N> operator+(const Jet2<N>& a, const Jet2<N>& b) {
+    Jet2<N> r;
+    r.v = a.v + b.v;
+    for (int i = 0; i < N; ++i) r.g[i] = a.g[i] + b.g[i];
+    for (int k = 0; k < Jet2<N>::kH; ++k) r.h[k] = a.h[k] + b.h[k];
+    return r;
+}
+template <int N>
+Jet2<N> operator-(const Jet2<N>& a, const Jet2<N>& b) {
+    Jet2<N> r;
+    r.v = a.v - b.v;
+    for (int i = 0; i < N; ++i) r.g[i] = a.g[i] - b.g[i];
+    for (int k = 0; k < Jet2<N>::kH; ++k) r.h[k] = a.h[k] - b.h[k];
+    return r;
+}
+template <int N>
+Jet2<N> operator-(const Jet2<N>& a) {
+    Jet2<N> r;
+    r.v = -a.v;
+    for (int i = 0; i < N; ++i) r.g[i] = -a.g[i];
+    for (int k = 0; k < Jet2<N>::kH; ++k) r.h[k] = -a.h[k];
+    return r;
+}
+template <int N>
+Jet2<N> operator*(const Jet2<N>& a, const Jet2<N>& b) {
+    Jet2<N> r;
+    r.v = a.v * b.v;
+    for (int i = 0; i < N; ++i) r.g[i] = a.g[i] * b.v + a.v * b.g[i];
+    int k = 0;
+    for (int i = 0; i < N; ++i) {
+        const double ai = a.g[i], bi = b.g[i];
+        for (int j = i; j < N; ++j, ++k)
+            r.h[k] = a.h[k] * b.v + a.v * b.h[k] + ai * b.g[j] + bi * a.g[j];
+    }
+    return r;
+}
+template <int N>
+Jet2<N> operator*(const Jet2<N>& a, double s) {
+    Jet2<N> r;
+    r.v = a.v * s;
+    for (int i = 0; i < N; ++i) r.g[i] = a.g[i] * s;
+    for (int k = 0; k < Jet2<N>::kH; ++k) r.h[k] = a.h[k] * s;
+    return r;
+}
+template <int N>
+Jet2<N> operator*(double s, const Jet2<N>& a) { return a * s; }
+template <int N>
+Jet2<N> operator+(const Jet2<N>& a, double s) { Jet2<N> r = a; r.v += s; return r; }
+template <int N>
+Jet2<N> operator+(double s, const Jet2<N>& a) { return a + s; }
+template <int N>
+Jet2<N> operator-(const Jet2<N>& a, double s) { Jet2<N> r = a; r.v -= s; return r; }
+template <int N>
+Jet2<N> operator-(double s, const Jet2<N>& a) { return -(a - s); }
+template <int N>
+Jet2<N>& operator+=(Jet2<N>& a, const Jet2<N>& b) { return a = a + b; }
+template <int N>
+Jet2<N>& operator-=(Jet2<N>& a, const Jet2<N>& b) { return a = a - b; }
+
+/// f(a) from f, f' and f'' at a.v.
+template <int N>
+Jet2<N> chain(const Jet2<N>& a, double f0, double f1, double f2) {
+    Jet2<N> r;
+    r.v = f0;
+    for (int i = 0; i < N; ++i) r.g[i] = f1 * a.g[i];
+    int k = 0;
+    for (int i = 0; i < N; ++i) {
+        const double ai = f2 * a.g[i];
+        for (int j = i; j < N; ++j, ++k) r.h[k] = f1 * a.h[k] + ai * a.g[j];
+    }
+    return r;
+}
+template <int N>
+Jet2<N> inverse(const Jet2<N>& a) {
+    const double r = 1.0 / a.v;
+    return chain(a, r, -r * r, 2.0 * r * r * r);
+}
+template <int N>
+Jet2<N> operator/(const Jet2<N>& a, const Jet2<N>& b) { return a * inverse(b); }
+template <int N>
+Jet2<N> operator/(const Jet2<N>& a, double s) { return a * (1.0 / s); }
+template <int N>
+Jet2<N> operator/(double s, const Jet2<N>& a) { return s * inverse(a); }
+template <int N>
+Jet2<N> sqrt(const Jet2<N>& a) {
+    const double r = std::sqrt(a.v);
+    return chain(a, r, 0.5 / r, -0.25 / (r * a.v));
+}
+/// atan2(y, x) with its first and second partial derivatives in x and y.
+template <int N>
+Jet2<N> atan2(const Jet2<N>& y, const Jet2<N>& x) {
+    const double q = 1.0 / (x.v * x.v + y.v * y.v);
+    const double fy = x.v * q, fx = -y.v * q;
+    const double fyy = -2.0 * x.v * y.v * q * q, fxx = -fyy, fxy = (y.v * y.v - x.v * x.v) * q * q;
+    Jet2<N> r;
+    r.v = std::atan2(y.v, x.v);
+    for (int i = 0; i < N; ++i) r.g[i] = fx * x.g[i] + fy * y.g[i];
+    int k = 0;
+    for (int i = 0; i < N; ++i) {
+        const double xi = x.g[i], yi = y.g[i];
+        for (int j = i; j < N; ++j, ++k)
+            r.h[k] = fx * x.h[k] + fy * y.h[k] + fxx * xi * x.g[j] + fyy * yi * y.g[j] +
+                     fxy * (xi * y.g[j] + yi * x.g[j]);
+    }
+    return r;
+}
+
 /// Templated 3-vector.
 template <class T>
 struct V3 {
@@ -167,8 +300,36 @@ Q4<T> mul(const Q4<T>& a, const Q4<T>& b) {
             a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
             a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
 }
+/// Products with a constant quaternion: scalar multiples only, no derivative products.
+template <class T>
+    requires(!std::is_same_v<T, double>)
+Q4<T> mul(const Q4<T>& a, const Q4<double>& b) {
+    return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
+            a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+            a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+            a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+}
+template <class T>
+    requires(!std::is_same_v<T, double>)
+Q4<T> mul(const Q4<double>& a, const Q4<T>& b) {
+    return {b.w * a.w - b.x * a.x - b.y * a.y - b.z * a.z,
+            b.x * a.w + b.w * a.x + b.z * a.y - b.y * a.z,
+            b.y * a.w - b.z * a.x + b.w * a.y + b.x * a.z,
+            b.z * a.w + b.y * a.x - b.x * a.y + b.w * a.z};
+}
 template <class T>
 Q4<T> conj(const Q4<T>& a) { return {a.w, -a.x, -a.y, -a.z}; }
+/// Columns of the rotation matrix of a unit quaternion: R(q) e_x, R(q) e_y, R(q) e_z (nine
+/// products, where three calls of rotate() take about forty).
+template <class T>
+std::array<V3<T>, 3> rotationColumns(const Q4<T>& q) {
+    const T xx = q.x * q.x, yy = q.y * q.y, zz = q.z * q.z;
+    const T xy = q.x * q.y, xz = q.x * q.z, yz = q.y * q.z;
+    const T wx = q.w * q.x, wy = q.w * q.y, wz = q.w * q.z;
+    return {V3<T>{1.0 - 2.0 * (yy + zz), 2.0 * (xy + wz), 2.0 * (xz - wy)},
+            V3<T>{2.0 * (xy - wz), 1.0 - 2.0 * (xx + zz), 2.0 * (yz + wx)},
+            V3<T>{2.0 * (xz + wy), 2.0 * (yz - wx), 1.0 - 2.0 * (xx + yy)}};
+}
 template <class T>
 V3<T> vecPart(const Q4<T>& a) { return {a.x, a.y, a.z}; }
 /// R(q) v for a unit quaternion: v + 2 w (u x v) + 2 u x (u x v).

@@ -1,4 +1,5 @@
-// ANCF cable and co-rotational beam energies (see Kernels.hpp for the differentiation scheme).
+// ANCF cable and co-rotational beam energies (see Kernels.hpp for the differentiation scheme; the
+// beam's Newton tangent comes from a second-order jet in 9 local coordinates, beamEnergy below).
 #include <cmath>
 
 #include "Kernels.hpp"
@@ -60,21 +61,20 @@ T beamEnergyT(const BeamData& b, const LocalNode<T>* n) {
     const V3<T> chord = n[1].r - n[0].r;
     const T l = sqrt(dot(chord, chord));
     const V3<T> e1 = chord * (1.0 / l);
-    const ad::Q4<T> t1 = ad::mul(n[0].q, liftQ<T>(b.q01));
-    const ad::Q4<T> t2 = ad::mul(n[1].q, liftQ<T>(b.q02));
-    const V3<T> ex{T(1.0), T(0.0), T(0.0)}, ey{T(0.0), T(1.0), T(0.0)}, ez{T(0.0), T(0.0), T(1.0)};
-    const V3<T> p = (ad::rotate(t1, ey) + ad::rotate(t2, ey)) * 0.5;
+    // Section frames of the nodes, t_k = q_k q0k, as rotation-matrix columns.
+    const auto a1 = ad::rotationColumns(ad::mul(n[0].q, b.q01));
+    const auto a2 = ad::rotationColumns(ad::mul(n[1].q, b.q02));
+    const V3<T> p = (a1[1] + a2[1]) * 0.5;
     const V3<T> c = cross(e1, p);
     const V3<T> e3 = c * (1.0 / sqrt(dot(c, c)));
     const V3<T> e2 = cross(e3, e1);
-    auto localRotation = [&](const ad::Q4<T>& tq) {
-        const V3<T> a0 = ad::rotate(tq, ex), a1 = ad::rotate(tq, ey), a2 = ad::rotate(tq, ez);
-        return ad::logMatrix(V3<T>{dot(e1, a0), dot(e2, a0), dot(e3, a0)},
-                             V3<T>{dot(e1, a1), dot(e2, a1), dot(e3, a1)},
-                             V3<T>{dot(e1, a2), dot(e2, a2), dot(e3, a2)});
+    auto localRotation = [&](const std::array<V3<T>, 3>& a) {
+        return ad::logMatrix(V3<T>{dot(e1, a[0]), dot(e2, a[0]), dot(e3, a[0])},
+                             V3<T>{dot(e1, a[1]), dot(e2, a[1]), dot(e3, a[1])},
+                             V3<T>{dot(e1, a[2]), dot(e2, a[2]), dot(e3, a[2])});
     };
-    const V3<T> th1 = localRotation(t1);
-    const V3<T> th2 = localRotation(t2);
+    const V3<T> th1 = localRotation(a1);
+    const V3<T> th2 = localRotation(a2);
     const T u = l - b.l0;
     const T tw = th2.x - th1.x;
     // Euler-Bernoulli bending: K = EI/l [[4, 2], [2, 4]] on the end rotations of each plane.
@@ -83,6 +83,29 @@ T beamEnergyT(const BeamData& b, const LocalNode<T>* n) {
     return (0.5 * b.EA / b.l0) * u * u + (0.5 * b.GJ / b.l0) * tw * tw + (2.0 * b.EIy / b.l0) * by +
            (2.0 * b.EIz / b.l0) * bz;
 }
+
+// The beam energy depends on the positions only through the chord, so it is differentiated in
+// 9 local coordinates x = [chord shift (3), rotation of node 0 (3), rotation of node 1 (3)]: node
+// 1 is shifted by x[0..2] and node k's rotation is R_k exp(w_k), with the quaternion of exp(w)
+// to second order, (1 - |w|^2 / 8, w / 2), so that second derivatives in w are exact at w = 0.
+template <class T>
+std::array<LocalNode<T>, 2> beamLocal(const NodeConfig* cfg, const T* x) {
+    std::array<LocalNode<T>, 2> out;
+    for (int k = 0; k < 2; ++k) {
+        LocalNode<T>& n = out[k];
+        n.r = ad::lift<T>(cfg[k].r);
+        const T* w = x + 3 + 3 * k;
+        const T w0 = T(1.0) - (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) * 0.125;
+        n.q = ad::mul(cfg[k].q, ad::Q4<T>{w0, w[0] * 0.5, w[1] * 0.5, w[2] * 0.5});
+        n.d = V3<T>{T(0.0), T(0.0), T(0.0)};
+    }
+    out[1].r = out[1].r + V3<T>{x[0], x[1], x[2]};
+    return out;
+}
+
+// Row/column of the 12 nodal coordinates [r0, w0, r1, w1] in the 9 local ones, and its sign.
+constexpr std::array<int, 12> kBeamLocal{0, 1, 2, 3, 4, 5, 0, 1, 2, 6, 7, 8};
+constexpr std::array<double, 12> kBeamSign{-1, -1, -1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
 
 }  // namespace
 
@@ -102,6 +125,48 @@ std::array<double, 16> cableMass(double l, double rhoA) {
 }
 
 double beamEnergy(const BeamData& b, const NodeConfig* n, double* f, double* Kt) {
+    constexpr int L = 9;
+    if (!f) {
+        const auto loc = makeLocal<double, 2>(n, nullptr, nullptr);
+        return beamEnergyT(b, loc.data());
+    }
+    if (!Kt) {
+        using D = ad::Dual<double, L>;
+        std::array<D, L> x{};
+        for (int i = 0; i < L; ++i) x[i].d[i] = 1.0;
+        const D e = beamEnergyT(b, beamLocal(n, x.data()).data());
+        for (int i = 0; i < 12; ++i) f[i] = kBeamSign[i] * e.d[kBeamLocal[i]];
+        return e.v;
+    }
+    using J = ad::Jet2<L>;
+    std::array<J, L> x{};
+    for (int i = 0; i < L; ++i) x[i] = J::variable(i, 0.0);
+    const J e = beamEnergyT(b, beamLocal(n, x.data()).data());
+    std::array<double, L * L> H{};
+    for (int i = 0, k = 0; i < L; ++i)
+        for (int j = i; j < L; ++j, ++k) H[i * L + j] = H[j * L + i] = e.h[k];
+    for (int i = 0; i < 12; ++i) {
+        f[i] = kBeamSign[i] * e.g[kBeamLocal[i]];
+        for (int j = 0; j < 12; ++j)
+            Kt[i * 12 + j] = kBeamSign[i] * kBeamSign[j] * H[kBeamLocal[i] * L + kBeamLocal[j]];
+    }
+    // The Newton update composes rotations, R exp(dx') exp(x): by Baker-Campbell-Hausdorff the
+    // mixed derivative in x and x' adds (1/2) g . (e_j x e_i) to each node's rotation block, i.e.
+    // (1/2) skew(g) with g that node's rotational gradient.
+    for (int k = 0; k < 2; ++k) {
+        const double* g = e.g.data() + 3 + 3 * k;
+        const int o = 6 * k + 3;
+        Kt[(o + 0) * 12 + o + 1] -= 0.5 * g[2];
+        Kt[(o + 1) * 12 + o + 0] += 0.5 * g[2];
+        Kt[(o + 0) * 12 + o + 2] += 0.5 * g[1];
+        Kt[(o + 2) * 12 + o + 0] -= 0.5 * g[1];
+        Kt[(o + 1) * 12 + o + 2] -= 0.5 * g[0];
+        Kt[(o + 2) * 12 + o + 1] += 0.5 * g[0];
+    }
+    return e.v;
+}
+
+double beamEnergyAD(const BeamData& b, const NodeConfig* n, double* f, double* Kt) {
     return evalEnergy<2>(n, [&](const auto* loc) { return beamEnergyT(b, loc); }, f, Kt);
 }
 

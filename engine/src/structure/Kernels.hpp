@@ -116,6 +116,8 @@ struct BeamData {
     ad::Q4<double> q01, q02;  ///< Element frame at t = 0 in each node's body frame.
 };
 double beamEnergy(const BeamData& b, const NodeConfig* n, double* f, double* Kt);
+/// The same energy, force and tangent from nested AD in all 12 coordinates (reference for tests).
+double beamEnergyAD(const BeamData& b, const NodeConfig* n, double* f, double* Kt);
 
 // ---- ANCF shell -----------------------------------------------------------------------
 /// A strain that is a quadratic form of the 8 nodal vectors p = [r_0, d_0, ..., r_3, d_3]:

@@ -98,6 +98,29 @@ TEST(StructureKernels, BeamTangentMatchesFiniteDifferences) {
     b.q02 = expQ(0.05, 0.1, -0.1);
     EXPECT_LT(tangentError(cfg, [&](const NodeConfig* n, double* f, double* K) { beamEnergy(b, n, f, K); }),
               kFdTol);
+    // The 9-coordinate jet gives the same energy, force (also without the tangent) and tangent as
+    // nested AD in all 12 coordinates, here and at larger rotations.
+    for (double scale : {1.0, 8.0}) {
+        std::vector<NodeConfig> c = cfg;
+        for (auto& node : c) node.q = ad::mul(node.q, expQ(scale * u(rng), scale * u(rng), scale * u(rng)));
+        std::vector<double> f1(12), K1(144), f2(12), K2(144), f3(12);
+        const double e1 = beamEnergy(b, c.data(), f1.data(), K1.data());
+        const double e2 = beamEnergyAD(b, c.data(), f2.data(), K2.data());
+        const double e3 = beamEnergy(b, c.data(), f3.data(), nullptr);
+        EXPECT_NEAR(e1, e2, 1e-13 * std::abs(e2));
+        EXPECT_NEAR(e3, e2, 1e-13 * std::abs(e2));
+        double fmax = 0.0, kmax = 0.0, df = 0.0, dk = 0.0;
+        for (int i = 0; i < 12; ++i) {
+            fmax = std::max(fmax, std::abs(f2[i]));
+            df = std::max({df, std::abs(f1[i] - f2[i]), std::abs(f3[i] - f2[i])});
+        }
+        for (int i = 0; i < 144; ++i) {
+            kmax = std::max(kmax, std::abs(K2[i]));
+            dk = std::max(dk, std::abs(K1[i] - K2[i]));
+        }
+        EXPECT_LT(df / fmax, 1e-12) << "rotation scale " << scale;
+        EXPECT_LT(dk / kmax, 1e-12) << "rotation scale " << scale;
+    }
 }
 
 TEST(StructureKernels, ShellTangentMatchesFiniteDifferences) {

@@ -47,8 +47,89 @@ struct TargetSums {
 /// Adds the field of sources [jb, je) at the point (px, py, pz) into acc. Regularised Biot-Savart
 /// u = sum_j coef_j A(rho) alpha_j x r, du_i/dx_k = sum_j coef_j [A eps_{iak} alpha_a +
 /// (sqrt(2/pi) e^{-s} - 3A)/|r|^2 r_k (alpha_j x r)_i], omega = sum_j coef_j sqrt(2/pi) e^{-s}
-/// alpha_j (GaussianKernel.hpp). Branch-free so that the loop vectorises (AVX2: 4 pairs per
+/// alpha_j (GaussianKernel.hpp). Branch-free so that the loops vectorise (AVX2: 4 pairs per
 /// instruction).
+///
+/// The sources go in blocks of kP2PBlock, each in passes: the separations; the radial factors
+/// with the velocity and the antisymmetric gradient part (the small-rho interpolant of A only in
+/// blocks that have a pair with rho < 2.5: most pairs of a near field lie beyond); the 3 x 3
+/// outer-product part of the gradient. One loop with all 15 sums of velocity and gradient and
+/// both branches of A for every pair left AVX2's 16 vector registers no room for the kernel.
+inline constexpr std::size_t kP2PBlock = 128;
+
+/// Per-block scratch of p2p.
+struct P2PBlock {
+    alignas(64) Real rx[kP2PBlock];
+    alignas(64) Real ry[kP2PBlock];
+    alignas(64) Real rz[kP2PBlock];
+    alignas(64) Real r2[kP2PBlock];
+    alignas(64) Real rho2[kP2PBlock];
+    alignas(64) Real fb[kP2PBlock];  // coef (sqrt(2/pi) e^{-s} - 3 A) / |r|^2
+};
+
+/// The radial pass over one block: accumulates velocity, coef A alpha and vorticity, stores fb.
+template <bool kVel, bool kGrad, bool kVort, bool kSmall>
+inline void p2pRadial(const PreparedSources& s,
+                      std::size_t b0,
+                      std::size_t n,
+                      P2PBlock& blk,
+                      Real (&uv)[3],
+                      Real (&ga)[3],
+                      Real (&wv)[3]) {
+    const Real* __restrict bax = s.ax.data() + b0;
+    const Real* __restrict bay = s.ay.data() + b0;
+    const Real* __restrict baz = s.az.data() + b0;
+    const Real* __restrict beps = s.eps.data() + b0;
+    const Real* __restrict bco = s.coef.data() + b0;
+    const Real* __restrict rx = blk.rx;
+    const Real* __restrict ry = blk.ry;
+    const Real* __restrict rz = blk.rz;
+    const Real* __restrict r2 = blk.r2;
+    const Real* __restrict rho2 = blk.rho2;
+    Real* __restrict fb = blk.fb;
+    Real u0 = 0, u1 = 0, u2 = 0, ga0 = 0, ga1 = 0, ga2 = 0, w0 = 0, w1 = 0, w2 = 0;
+#pragma omp simd reduction(+ : u0, u1, u2, ga0, ga1, ga2, w0, w1, w2)
+    for (std::size_t k = 0; k < n; ++k) {
+        const Real e = kernel::expNegative(0.5 * rho2[k]);
+        if constexpr (kVort) {
+            const Real cw = bco[k] * kernel::kSqrt2OverPi * e;
+            w0 += cw * bax[k];
+            w1 += cw * bay[k];
+            w2 += cw * baz[k];
+        }
+        if constexpr (kVel || kGrad) {
+            const Real r2s = r2[k] > 1e-300 ? r2[k] : 1e-300;
+            const Real invR = 1.0 / std::sqrt(r2s);
+            Real a = kernel::regularisedALarge(beps[k] * invR, e);
+            if constexpr (kSmall) {
+                const Real aSmall = kernel::regularisedASmall(rho2[k]);
+                a = kernel::usesSmallBranch(rho2[k]) ? aSmall : a;
+            }
+            const Real ca = bco[k] * a;
+            if constexpr (kVel) {
+                u0 += ca * (bay[k] * rz[k] - baz[k] * ry[k]);
+                u1 += ca * (baz[k] * rx[k] - bax[k] * rz[k]);
+                u2 += ca * (bax[k] * ry[k] - bay[k] * rx[k]);
+            }
+            if constexpr (kGrad) {
+                ga0 += ca * bax[k];
+                ga1 += ca * bay[k];
+                ga2 += ca * baz[k];
+                fb[k] = bco[k] * (kernel::kSqrt2OverPi * e - 3.0 * a) * (invR * invR);
+            }
+        }
+    }
+    uv[0] += u0;
+    uv[1] += u1;
+    uv[2] += u2;
+    ga[0] += ga0;
+    ga[1] += ga1;
+    ga[2] += ga2;
+    wv[0] += w0;
+    wv[1] += w1;
+    wv[2] += w2;
+}
+
 template <bool kVel, bool kGrad, bool kVort>
 inline void p2p(const PreparedSources& s,
                 std::size_t jb,
@@ -57,66 +138,59 @@ inline void p2p(const PreparedSources& s,
                 Real py,
                 Real pz,
                 TargetSums& acc) {
-    const Real* __restrict sx = s.x.data();
-    const Real* __restrict sy = s.y.data();
-    const Real* __restrict sz = s.z.data();
-    const Real* __restrict sax = s.ax.data();
-    const Real* __restrict say = s.ay.data();
-    const Real* __restrict saz = s.az.data();
-    const Real* __restrict seps = s.eps.data();
-    const Real* __restrict sie2 = s.invEps2.data();
-    const Real* __restrict sco = s.coef.data();
-    Real u0 = 0, u1 = 0, u2 = 0;
-    Real ga0 = 0, ga1 = 0, ga2 = 0;  // sum coef A alpha (antisymmetric part of the gradient)
+    P2PBlock blk;
+    Real uv[3] = {0, 0, 0}, ga[3] = {0, 0, 0}, wv[3] = {0, 0, 0};
     Real t00 = 0, t01 = 0, t02 = 0, t10 = 0, t11 = 0, t12 = 0, t20 = 0, t21 = 0, t22 = 0;
-    Real w0 = 0, w1 = 0, w2 = 0;
-#pragma omp simd reduction(+ : u0, u1, u2, ga0, ga1, ga2, t00, t01, t02, t10, t11, t12, t20, t21, t22, w0, w1, w2)
-    for (std::size_t j = jb; j < je; ++j) {
-        const Real rx = px - sx[j];
-        const Real ry = py - sy[j];
-        const Real rz = pz - sz[j];
-        const Real r2 = rx * rx + ry * ry + rz * rz;
-        const Real rho2 = r2 * sie2[j];
-        const Real e = kernel::expNegative(0.5 * rho2);
-        if constexpr (kVort) {
-            const Real cw = sco[j] * kernel::kSqrt2OverPi * e;
-            w0 += cw * sax[j];
-            w1 += cw * say[j];
-            w2 += cw * saz[j];
+    for (std::size_t b0 = jb; b0 < je; b0 += kP2PBlock) {
+        const std::size_t n = je - b0 < kP2PBlock ? je - b0 : kP2PBlock;
+        const Real* __restrict bx = s.x.data() + b0;
+        const Real* __restrict by = s.y.data() + b0;
+        const Real* __restrict bz = s.z.data() + b0;
+        const Real* __restrict bie2 = s.invEps2.data() + b0;
+        Real* __restrict rx = blk.rx;
+        Real* __restrict ry = blk.ry;
+        Real* __restrict rz = blk.rz;
+        Real* __restrict r2 = blk.r2;
+        Real* __restrict rho2 = blk.rho2;
+        Real rho2Min = kernel::kExpArgumentMax;
+#pragma omp simd reduction(min : rho2Min)
+        for (std::size_t k = 0; k < n; ++k) {
+            rx[k] = px - bx[k];
+            ry[k] = py - by[k];
+            rz[k] = pz - bz[k];
+            r2[k] = rx[k] * rx[k] + ry[k] * ry[k] + rz[k] * rz[k];
+            rho2[k] = r2[k] * bie2[k];
+            rho2Min = rho2Min < rho2[k] ? rho2Min : rho2[k];
         }
-        if constexpr (kVel || kGrad) {
-            const Real r2s = r2 > 1e-300 ? r2 : 1e-300;
-            const Real invR = 1.0 / std::sqrt(r2s);
-            const Real a = kernel::regularisedA(rho2, seps[j] * invR, e);
-            const Real ca = sco[j] * a;
-            const Real cx = say[j] * rz - saz[j] * ry;
-            const Real cy = saz[j] * rx - sax[j] * rz;
-            const Real cz = sax[j] * ry - say[j] * rx;
-            if constexpr (kVel) {
-                u0 += ca * cx;
-                u1 += ca * cy;
-                u2 += ca * cz;
-            }
-            if constexpr (kGrad) {
-                const Real cb = sco[j] * (kernel::kSqrt2OverPi * e - 3.0 * a) * (invR * invR);
-                ga0 += ca * sax[j];
-                ga1 += ca * say[j];
-                ga2 += ca * saz[j];
-                const Real bx = cb * cx;
-                const Real by = cb * cy;
-                const Real bz = cb * cz;
-                t00 += bx * rx;
-                t01 += bx * ry;
-                t02 += bx * rz;
-                t10 += by * rx;
-                t11 += by * ry;
-                t12 += by * rz;
-                t20 += bz * rx;
-                t21 += bz * ry;
-                t22 += bz * rz;
+        if (kernel::usesSmallBranch(rho2Min)) {
+            p2pRadial<kVel, kGrad, kVort, true>(s, b0, n, blk, uv, ga, wv);
+        } else {
+            p2pRadial<kVel, kGrad, kVort, false>(s, b0, n, blk, uv, ga, wv);
+        }
+        if constexpr (kGrad) {
+            const Real* __restrict bax = s.ax.data() + b0;
+            const Real* __restrict bay = s.ay.data() + b0;
+            const Real* __restrict baz = s.az.data() + b0;
+            const Real* __restrict fb = blk.fb;
+#pragma omp simd reduction(+ : t00, t01, t02, t10, t11, t12, t20, t21, t22)
+            for (std::size_t k = 0; k < n; ++k) {
+                const Real qx = fb[k] * (bay[k] * rz[k] - baz[k] * ry[k]);
+                const Real qy = fb[k] * (baz[k] * rx[k] - bax[k] * rz[k]);
+                const Real qz = fb[k] * (bax[k] * ry[k] - bay[k] * rx[k]);
+                t00 += qx * rx[k];
+                t01 += qx * ry[k];
+                t02 += qx * rz[k];
+                t10 += qy * rx[k];
+                t11 += qy * ry[k];
+                t12 += qy * rz[k];
+                t20 += qz * rx[k];
+                t21 += qz * ry[k];
+                t22 += qz * rz[k];
             }
         }
     }
+    const Real u0 = uv[0], u1 = uv[1], u2 = uv[2], ga0 = ga[0], ga1 = ga[1], ga2 = ga[2];
+    const Real w0 = wv[0], w1 = wv[1], w2 = wv[2];
     if constexpr (kVel) {
         acc.u[0] += u0;
         acc.u[1] += u1;

@@ -99,12 +99,15 @@ inline Real horner(const Real (&c)[N], Real t) {
 }
 }  // namespace detail
 
-/// A(rho) = q(rho)/rho^3 of the Gaussian core, from rho^2 and u = 1/rho (u is only used when
-/// rho > 2.5, so any value, even inf, may be passed for small rho) and the precomputed
-/// exp(-rho^2/2).
-inline Real regularisedA(Real rho2, Real u, Real expMinusS) {
+/// A(rho) for rho^2 < 2.5^2 (the interpolant of A itself; larger rho^2 are clamped to the split).
+inline Real regularisedASmall(Real rho2) {
     const Real xs = rho2 < detail::kRho2Split ? rho2 : detail::kRho2Split;
-    const Real aSmall = detail::horner(detail::kSmall, 0.32 * xs - 1.0);
+    return detail::horner(detail::kSmall, 0.32 * xs - 1.0);
+}
+
+/// A(rho) = u^3 - exp(-rho^2/2) u^2 P(u) for rho >= 2.5, from u = 1/rho and the precomputed
+/// exp(-rho^2/2) (u is clamped into the interpolation interval of P only).
+inline Real regularisedALarge(Real u, Real expMinusS) {
     // Two unconditional selects (not a nested ?:), so that the compiler may if-convert the clamp
     // under -ftrapping-math and vectorise the caller's loop.
     const Real uLow = u < detail::kUMin ? detail::kUMin : u;
@@ -112,9 +115,19 @@ inline Real regularisedA(Real rho2, Real u, Real expMinusS) {
     constexpr Real kScale = 2.0 / (detail::kUMax - detail::kUMin);
     constexpr Real kShift = (detail::kUMax + detail::kUMin) / (detail::kUMax - detail::kUMin);
     const Real p = detail::horner(detail::kLarge, kScale * uc - kShift);
-    const Real u2 = uc * uc;
-    const Real aLarge = u * u * u - expMinusS * u2 * p;
-    return rho2 < detail::kRho2Split ? aSmall : aLarge;
+    return u * u * u - expMinusS * (uc * uc) * p;
+}
+
+/// Whether A(rho) at this rho^2 comes from regularisedASmall.
+inline bool usesSmallBranch(Real rho2) { return rho2 < detail::kRho2Split; }
+
+/// A(rho) = q(rho)/rho^3 of the Gaussian core, from rho^2 and u = 1/rho (u is only used when
+/// rho > 2.5, so any value, even inf, may be passed for small rho) and the precomputed
+/// exp(-rho^2/2).
+inline Real regularisedA(Real rho2, Real u, Real expMinusS) {
+    const Real aSmall = regularisedASmall(rho2);
+    const Real aLarge = regularisedALarge(u, expMinusS);
+    return usesSmallBranch(rho2) ? aSmall : aLarge;
 }
 
 /// Regularised A(rho) from rho alone (convenience for tests and scalar code).

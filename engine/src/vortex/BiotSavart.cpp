@@ -1,6 +1,7 @@
 #include "mantafsi/vortex/BiotSavart.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "P2PKernel.hpp"
 #include "mantafsi/core/Error.hpp"
@@ -49,8 +50,9 @@ void addDirect(const SourcesView& sources,
                                               20000)
     for (std::ptrdiff_t i = 0; i < nt; ++i) {
         detail::TargetSums acc;
+        // The reference: the Gaussian kernel for every pair, however far.
         detail::p2pRequest(request, s, 0, s.x.size(), targets.x[i], targets.y[i], targets.z[i],
-                           acc);
+                           std::numeric_limits<Real>::infinity(), acc);
         detail::store(request, acc, static_cast<std::size_t>(i), out);
     }
 }

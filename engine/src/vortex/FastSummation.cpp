@@ -686,7 +686,7 @@ void FastSummation::run(const SourcesView& src,
                 const Real pz = tTree.z[k];
                 detail::TargetSums acc;
                 for (const auto& [jb, je] : ranges) {
-                    detail::p2pRequest(request, ps, jb, je, px, py, pz, acc);
+                    detail::p2pRequest(request, ps, jb, je, px, py, pz, rhoCut * rhoCut, acc);
                     nearPairs += static_cast<double>(je - jb);
                 }
                 if (L) {

@@ -53,7 +53,11 @@ struct TargetSums {
 /// The sources go in blocks of kP2PBlock, each in passes: the separations; the radial factors
 /// with the velocity and the antisymmetric gradient part (the small-rho interpolant of A only in
 /// blocks that have a pair with rho < 2.5: most pairs of a near field lie beyond); the 3 x 3
-/// outer-product part of the gradient. One loop with all 15 sums of velocity and gradient and
+/// outer-product part of the gradient. A block whose pairs all lie at rho^2 >= rho2Singular takes
+/// the singular Biot-Savart kernel (A = 1/rho^3, no exp, no vorticity): the fast summation
+/// passes its near-field radius there, beyond which its far field uses that kernel too (the
+/// leaf pairs of its near lists hold several times more pairs than the radius encloses); the
+/// direct sum passes infinity and stays exact. One loop with all 15 sums of velocity and gradient and
 /// both branches of A for every pair left AVX2's 16 vector registers no room for the kernel.
 inline constexpr std::size_t kP2PBlock = 128;
 
@@ -130,6 +134,44 @@ inline void p2pRadial(const PreparedSources& s,
     wv[2] += w2;
 }
 
+/// The singular kernel's pass over one block: u = sum alpha x r / (4 pi |r|^3) and its gradient.
+template <bool kVel, bool kGrad>
+inline void p2pSingular(const PreparedSources& s, std::size_t b0, std::size_t n, P2PBlock& blk, Real (&uv)[3],
+                        Real (&ga)[3]) {
+    const Real* __restrict bax = s.ax.data() + b0;
+    const Real* __restrict bay = s.ay.data() + b0;
+    const Real* __restrict baz = s.az.data() + b0;
+    const Real* __restrict rx = blk.rx;
+    const Real* __restrict ry = blk.ry;
+    const Real* __restrict rz = blk.rz;
+    const Real* __restrict r2 = blk.r2;
+    Real* __restrict fb = blk.fb;
+    Real u0 = 0, u1 = 0, u2 = 0, ga0 = 0, ga1 = 0, ga2 = 0;
+#pragma omp simd reduction(+ : u0, u1, u2, ga0, ga1, ga2)
+    for (std::size_t k = 0; k < n; ++k) {
+        const Real invR = 1.0 / std::sqrt(r2[k]);
+        const Real invR2 = invR * invR;
+        const Real ca = kernel::kInv4Pi * invR2 * invR;
+        if constexpr (kVel) {
+            u0 += ca * (bay[k] * rz[k] - baz[k] * ry[k]);
+            u1 += ca * (baz[k] * rx[k] - bax[k] * rz[k]);
+            u2 += ca * (bax[k] * ry[k] - bay[k] * rx[k]);
+        }
+        if constexpr (kGrad) {
+            ga0 += ca * bax[k];
+            ga1 += ca * bay[k];
+            ga2 += ca * baz[k];
+            fb[k] = -3.0 * ca * invR2;
+        }
+    }
+    uv[0] += u0;
+    uv[1] += u1;
+    uv[2] += u2;
+    ga[0] += ga0;
+    ga[1] += ga1;
+    ga[2] += ga2;
+}
+
 template <bool kVel, bool kGrad, bool kVort>
 inline void p2p(const PreparedSources& s,
                 std::size_t jb,
@@ -137,6 +179,7 @@ inline void p2p(const PreparedSources& s,
                 Real px,
                 Real py,
                 Real pz,
+                Real rho2Singular,
                 TargetSums& acc) {
     P2PBlock blk;
     Real uv[3] = {0, 0, 0}, ga[3] = {0, 0, 0}, wv[3] = {0, 0, 0};
@@ -162,7 +205,10 @@ inline void p2p(const PreparedSources& s,
             rho2[k] = r2[k] * bie2[k];
             rho2Min = rho2Min < rho2[k] ? rho2Min : rho2[k];
         }
-        if (kernel::usesSmallBranch(rho2Min)) {
+        if (rho2Min >= rho2Singular) {
+            if constexpr (!kVel && !kGrad) continue;
+            p2pSingular<kVel, kGrad>(s, b0, n, blk, uv, ga);
+        } else if (kernel::usesSmallBranch(rho2Min)) {
             p2pRadial<kVel, kGrad, kVort, true>(s, b0, n, blk, uv, ga, wv);
         } else {
             p2pRadial<kVel, kGrad, kVort, false>(s, b0, n, blk, uv, ga, wv);
@@ -216,7 +262,7 @@ inline void p2p(const PreparedSources& s,
     }
 }
 
-/// Dispatch on the request flags.
+/// Dispatch on the request flags (rho2Singular as for p2p).
 inline void p2pRequest(const FieldRequest& r,
                        const PreparedSources& s,
                        std::size_t jb,
@@ -224,21 +270,22 @@ inline void p2pRequest(const FieldRequest& r,
                        Real px,
                        Real py,
                        Real pz,
+                       Real rho2Singular,
                        TargetSums& acc) {
     if (r.gradient) {
         if (r.vorticity) {
-            p2p<true, true, true>(s, jb, je, px, py, pz, acc);
+            p2p<true, true, true>(s, jb, je, px, py, pz, rho2Singular, acc);
         } else {
-            p2p<true, true, false>(s, jb, je, px, py, pz, acc);
+            p2p<true, true, false>(s, jb, je, px, py, pz, rho2Singular, acc);
         }
     } else if (r.velocity) {
         if (r.vorticity) {
-            p2p<true, false, true>(s, jb, je, px, py, pz, acc);
+            p2p<true, false, true>(s, jb, je, px, py, pz, rho2Singular, acc);
         } else {
-            p2p<true, false, false>(s, jb, je, px, py, pz, acc);
+            p2p<true, false, false>(s, jb, je, px, py, pz, rho2Singular, acc);
         }
     } else if (r.vorticity) {
-        p2p<false, false, true>(s, jb, je, px, py, pz, acc);
+        p2p<false, false, true>(s, jb, je, px, py, pz, rho2Singular, acc);
     }
 }
 

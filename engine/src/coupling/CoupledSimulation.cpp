@@ -673,14 +673,18 @@ struct CoupledSimulation::Impl {
         panels->acceptStep(result, dt, velocityAt);
         // The panels are frozen during the particles' step: one field serves all RK stages.
         const panel::PanelField panelField = panels->field();
+        // SPEC 3.2: the particles move with and are stretched by the whole velocity, free stream
+        // + panels + particles, so the panels give their velocity gradient too.
         const auto external = [this, &panelField](Real, const vortex::PointsView& pts, vortex::FieldSamples& out) {
             std::vector<Vec3> p(pts.count), v(pts.count);
+            std::vector<std::array<Real, 9>> g(pts.count);
             for (std::size_t k = 0; k < pts.count; ++k) p[k] = {pts.x[k], pts.y[k], pts.z[k]};
-            panelField.velocity(p, v);
+            panelField.velocityGradient(p, v, g);
             for (std::size_t k = 0; k < pts.count; ++k) {
                 out.velocity[0][k] += v[k].x + kase.flow.freeStream.x;
                 out.velocity[1][k] += v[k].y + kase.flow.freeStream.y;
                 out.velocity[2][k] += v[k].z + kase.flow.freeStream.z;
+                for (std::size_t c = 0; c < 9; ++c) out.gradient[c][k] += g[k][c];
             }
         };
         if (!wake.particles().empty()) wake.step(time, dt, external);

@@ -132,6 +132,68 @@ void panelPotentials(const PanelShape& panel,
     sourcePhi = -kInv4Pi * (sum - z * omega);
 }
 
+namespace {
+
+/// A straight filament A → B seen from P (Katz & Plotkin 2001, eq. 10.115, with a finite core):
+/// u = Γ/(4π) c n / den, c = r1 × r2, n = r0·(r1/|r1| − r2/|r2|), den = |c|² + δ²|r0|².
+struct SegmentAt {
+    bool valid = false;  ///< P off the end points and a non-degenerate segment.
+    Vec3 r0, c, h1, h2;  ///< B − A, r1 × r2, r1/|r1|, r2/|r2|.
+    Real l1 = 0.0, l2 = 0.0, n = 0.0, den = 0.0;
+};
+
+SegmentAt segmentAt(const Vec3& A, const Vec3& B, const Vec3& P, Real coreRadius) {
+    SegmentAt s;
+    const Vec3 r1 = P - A;
+    const Vec3 r2 = P - B;
+    s.r0 = B - A;
+    s.l1 = norm(r1);
+    s.l2 = norm(r2);
+    const Real len2 = norm2(s.r0);
+    if (s.l1 == 0.0 || s.l2 == 0.0 || len2 == 0.0) {
+        return s;
+    }
+    s.valid = true;
+    s.c = cross(r1, r2);
+    // A floor of 1e-10 segment lengths keeps points on the filament's line finite (there the
+    // exact value is zero off the segment and the cross product vanishes).
+    const Real floor2 = 1e-20 * len2;
+    s.den = norm2(s.c) + (coreRadius * coreRadius + floor2) * len2;
+    s.h1 = r1 / s.l1;
+    s.h2 = r2 / s.l2;
+    s.n = dot(s.r0, s.h1 - s.h2);
+    return s;
+}
+
+/// Edge e of a source panel's projected polygon seen from P: its term t ln((r_i + r_j + d) /
+/// (r_i + r_j − d)) of the in-plane velocity ×4π, t = (edge/d) × n.
+struct SourceEdgeAt {
+    bool valid = false;  ///< A non-degenerate edge, P off its segment.
+    Vec3 t, di, dj;      ///< Direction factor; P − q_i, P − q_j.
+    Real ri = 0.0, rj = 0.0, len = 0.0, den = 0.0;
+};
+
+SourceEdgeAt sourceEdgeAt(const PanelShape& panel, int e, int ne, const Vec3& P) {
+    SourceEdgeAt s;
+    const Vec3& qi = panel.projected[e];
+    const Vec3& qj = panel.projected[(e + 1) % ne];
+    const Vec3 edge = qj - qi;
+    s.len = norm(edge);
+    if (s.len <= kDegenerateEdge * panel.diameter) {
+        return s;
+    }
+    s.di = P - qi;
+    s.dj = P - qj;
+    s.ri = norm(s.di);
+    s.rj = norm(s.dj);
+    s.den = s.ri + s.rj - s.len;
+    s.valid = s.den > 0.0;
+    s.t = cross(edge / s.len, panel.normal);
+    return s;
+}
+
+}  // namespace
+
 Vec3 sourceVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio) {
     const Vec3 r = P - panel.centroid;
     const Real d2 = norm2(r);
@@ -144,18 +206,9 @@ Vec3 sourceVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio) 
     const int ne = edgeCount(panel);
     Vec3 u{};
     for (int e = 0; e < ne; ++e) {
-        const Vec3& qi = panel.projected[e];
-        const Vec3& qj = panel.projected[(e + 1) % ne];
-        const Vec3 edge = qj - qi;
-        const Real len = norm(edge);
-        if (len <= kDegenerateEdge * panel.diameter) {
-            continue;
-        }
-        const Real ri = norm(P - qi);
-        const Real rj = norm(P - qj);
-        const Real den = ri + rj - len;
-        if (den > 0.0) {
-            u += cross(edge / len, n) * std::log((ri + rj + len) / den);
+        const SourceEdgeAt s = sourceEdgeAt(panel, e, ne, P);
+        if (s.valid) {
+            u += s.t * std::log((s.ri + s.rj + s.len) / s.den);
         }
     }
     u += n * polygonSolidAngle(panel.projected, panel.triangle, P);
@@ -163,24 +216,11 @@ Vec3 sourceVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio) 
 }
 
 Vec3 segmentVelocity(const Vec3& A, const Vec3& B, const Vec3& P, Real coreRadius) {
-    // Biot–Savart for a straight filament (Katz & Plotkin 2001, eq. 10.115) with a finite core:
-    // u = Γ/(4π) (r1×r2) / (|r1×r2|² + δ²|r0|²) · r0·(r1/|r1| − r2/|r2|).
-    const Vec3 r1 = P - A;
-    const Vec3 r2 = P - B;
-    const Vec3 r0 = B - A;
-    const Real l1 = norm(r1);
-    const Real l2 = norm(r2);
-    const Real len2 = norm2(r0);
-    if (l1 == 0.0 || l2 == 0.0 || len2 == 0.0) {
+    const SegmentAt s = segmentAt(A, B, P, coreRadius);
+    if (!s.valid) {
         return {};
     }
-    const Vec3 c = cross(r1, r2);
-    // A floor of 1e-10 segment lengths keeps points on the filament's line finite (there the
-    // exact value is zero off the segment and the cross product vanishes).
-    const Real floor2 = 1e-20 * len2;
-    const Real den = norm2(c) + (coreRadius * coreRadius + floor2) * len2;
-    const Real k = kInv4Pi * dot(r0, r1 / l1 - r2 / l2) / den;
-    return c * k;
+    return s.c * (kInv4Pi * s.n / s.den);
 }
 
 Vec3 doubletVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio, Real coreRadius) {
@@ -197,6 +237,92 @@ Vec3 doubletVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio,
         u -= segmentVelocity(panel.node[e], panel.node[(e + 1) % ne], P, coreRadius);
     }
     return u;
+}
+
+void segmentVelocityGradient(const Vec3& A, const Vec3& B, const Vec3& P, Real coreRadius, Vec3& u,
+                             VelocityGradient& g) {
+    // u = c k with c = r1 × r2, k = N / (4π D), N = r0·(r1/l1 − r2/l2), D = |c|² + δ'²|r0|²;
+    // ∂c/∂P_m = r0 × e_m, ∂N/∂P_m = (r0 − (r0·r̂1) r̂1)_m / l1 − (r0 − (r0·r̂2) r̂2)_m / l2,
+    // ∂D/∂P_m = 2 (c × r0)_m.
+    u = {};
+    g = {};
+    const SegmentAt s = segmentAt(A, B, P, coreRadius);
+    if (!s.valid) {
+        return;
+    }
+    const Vec3& r0 = s.r0;
+    const Vec3& c = s.c;
+    const Vec3& h1 = s.h1;
+    const Vec3& h2 = s.h2;
+    const Real n = s.n;
+    const Real den = s.den;
+    const Real k = kInv4Pi * n / den;
+    u = c * k;
+    const Vec3 dN = (r0 - h1 * dot(r0, h1)) / s.l1 - (r0 - h2 * dot(r0, h2)) / s.l2;
+    const Vec3 dD = cross(c, r0) * 2.0;
+    const Vec3 dk = (dN - dD * (n / den)) * (kInv4Pi / den);
+    // k skew(r0) + c dkᵀ.
+    const Real skew[9] = {0.0, -r0.z, r0.y, r0.z, 0.0, -r0.x, -r0.y, r0.x, 0.0};
+    for (int i = 0; i < 3; ++i) {
+        for (int m = 0; m < 3; ++m) {
+            g[static_cast<std::size_t>(3 * i + m)] = k * skew[3 * i + m] + c[i] * dk[m];
+        }
+    }
+}
+
+void sourceVelocityGradient(const PanelShape& panel, const Vec3& P, Vec3& u, VelocityGradient& g) {
+    // d/dP of ln((S + d)/(S − d)), S = r_i + r_j: −2d / (S² − d²) (r̂_i + r̂_j).
+    u = {};
+    g = {};
+    const Vec3& n = panel.normal;
+    const int ne = edgeCount(panel);
+    for (int e = 0; e < ne; ++e) {
+        const SourceEdgeAt s = sourceEdgeAt(panel, e, ne, P);
+        if (!s.valid) {
+            continue;
+        }
+        u += s.t * std::log((s.ri + s.rj + s.len) / s.den);
+        const Vec3 dS = s.di / s.ri + s.dj / s.rj;
+        const Real f = -2.0 * s.len / (s.den * (s.ri + s.rj + s.len));
+        for (int i = 0; i < 3; ++i) {
+            for (int m = 0; m < 3; ++m) {
+                g[static_cast<std::size_t>(3 * i + m)] += s.t[i] * f * dS[m];
+            }
+        }
+    }
+    u += n * polygonSolidAngle(panel.projected, panel.triangle, P);
+    // Ω / 4π is the potential of a unit doublet on the projected polygon, whose velocity is the
+    // vortex ring's −Σ segmentVelocity (doubletVelocity()): ∇Ω = −4π Σ_e segmentVelocity.
+    Vec3 dOmega{};
+    for (int e = 0; e < ne; ++e) {
+        dOmega -= segmentVelocity(panel.projected[e], panel.projected[(e + 1) % ne], P, 0.0);
+    }
+    dOmega = dOmega * (4.0 * std::numbers::pi);
+    for (int i = 0; i < 3; ++i) {
+        for (int m = 0; m < 3; ++m) {
+            g[static_cast<std::size_t>(3 * i + m)] += n[i] * dOmega[m];
+        }
+    }
+    u = u * kInv4Pi;
+    for (Real& x : g) {
+        x *= kInv4Pi;
+    }
+}
+
+void doubletVelocityGradient(const PanelShape& panel, const Vec3& P, Real coreRadius, Vec3& u,
+                             VelocityGradient& g) {
+    u = {};
+    g = {};
+    const int ne = edgeCount(panel);
+    for (int e = 0; e < ne; ++e) {
+        Vec3 us{};
+        VelocityGradient gs{};
+        segmentVelocityGradient(panel.node[e], panel.node[(e + 1) % ne], P, coreRadius, us, gs);
+        u -= us;
+        for (std::size_t i = 0; i < 9; ++i) {
+            g[i] -= gs[i];
+        }
+    }
 }
 
 }  // namespace mantafsi::panel

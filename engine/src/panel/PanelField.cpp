@@ -41,6 +41,28 @@ void bisect(std::vector<int>& index, int begin, int end, const std::vector<Vec3>
     bisect(index, mid, end, centroids);
 }
 
+/// 4π × (velocity, symmetric gradient [xx, xy, xz, yy, yz, zz]) of a point source q and point
+/// doublet m at offset r: u as pointSourceDoublet4Pi, ∇u = s I + b r rᵀ + c (m rᵀ + r mᵀ) with
+/// s = (q − 3 m·r / r²) / r³, b = −3 (q − 5 m·r / r²) / r⁵, c = −3 / r⁵. Inline and branch-free
+/// for the vectorised far-field loop.
+struct PointGradient {
+    Real u[3];
+    Real g[6];
+};
+inline PointGradient pointSourceDoubletGradient4Pi(Real rx, Real ry, Real rz, Real q, Real mx, Real my, Real mz) {
+    const Real inv = 1.0 / std::sqrt(rx * rx + ry * ry + rz * rz);
+    const Real inv2 = inv * inv;
+    const Real inv3 = inv * inv2;
+    const Real mr = (mx * rx + my * ry + mz * rz) * inv2;
+    const Real sv = (q - 3.0 * mr) * inv3;
+    const Real b = -3.0 * (q - 5.0 * mr) * inv3 * inv2;
+    const Real c = -3.0 * inv3 * inv2;
+    return {{sv * rx + mx * inv3, sv * ry + my * inv3, sv * rz + mz * inv3},
+            {sv + b * rx * rx + 2.0 * c * mx * rx, b * rx * ry + c * (mx * ry + my * rx),
+             b * rx * rz + c * (mx * rz + mz * rx), sv + b * ry * ry + 2.0 * c * my * ry,
+             b * ry * rz + c * (my * rz + mz * ry), sv + b * rz * rz + 2.0 * c * mz * rz}};
+}
+
 }  // namespace
 
 PanelField::PanelField(std::vector<Element> elements, bool mirrorImage, Real farFieldRatio, Real coreRadius)
@@ -90,10 +112,42 @@ PanelField::PanelField(std::vector<Element> elements, bool mirrorImage, Real far
     }
 }
 
-Vec3 PanelField::sumOnce(const Vec3& x) const {
+/// Adds panel j's point-formula velocity (and with kGradient its gradient's six sums) at
+/// offset (rx, ry, rz).
+template <bool kGradient>
+inline void addPointTerm(Real rx, Real ry, Real rz, Real q, Real mx, Real my, Real mz, Real& ux, Real& uy, Real& uz,
+                         Real& g00, Real& g01, Real& g02, Real& g11, Real& g12, Real& g22) {
+    if constexpr (kGradient) {
+        const PointGradient t = pointSourceDoubletGradient4Pi(rx, ry, rz, q, mx, my, mz);
+        ux += t.u[0];
+        uy += t.u[1];
+        uz += t.u[2];
+        g00 += t.g[0];
+        g01 += t.g[1];
+        g02 += t.g[2];
+        g11 += t.g[3];
+        g12 += t.g[4];
+        g22 += t.g[5];
+    } else {
+        const Vec3 u = pointSourceDoublet4Pi({rx, ry, rz}, q, {mx, my, mz});
+        ux += u.x;
+        uy += u.y;
+        uz += u.z;
+    }
+}
+
+template <bool kGradient>
+Vec3 PanelField::sum(const Vec3& x, VelocityGradient& g) const {
     Real ux = 0.0;
     Real uy = 0.0;
     Real uz = 0.0;
+    // The point formulas' gradient is symmetric and traceless: six sums.
+    Real g00 = 0.0;
+    Real g01 = 0.0;
+    Real g02 = 0.0;
+    Real g11 = 0.0;
+    Real g12 = 0.0;
+    Real g22 = 0.0;
     const Real* cx = cx_.data();
     const Real* cy = cy_.data();
     const Real* cz = cz_.data();
@@ -102,16 +156,14 @@ Vec3 PanelField::sumOnce(const Vec3& x) const {
     const Real* my = my_.data();
     const Real* mz = mz_.data();
     Vec3 exact{};
+    VelocityGradient ge{};
     for (const Block& block : blocks_) {
         if (norm2(x - block.centre) > block.reach2) {
             // Every panel of the block is in its far field: one vectorised loop.
-#pragma omp simd reduction(+ : ux, uy, uz)
+#pragma omp simd reduction(+ : ux, uy, uz, g00, g01, g02, g11, g12, g22)
             for (int j = block.begin; j < block.end; ++j) {
-                const Vec3 u =
-                    pointSourceDoublet4Pi({x.x - cx[j], x.y - cy[j], x.z - cz[j]}, q[j], {mx[j], my[j], mz[j]});
-                ux += u.x;
-                uy += u.y;
-                uz += u.z;
+                addPointTerm<kGradient>(x.x - cx[j], x.y - cy[j], x.z - cz[j], q[j], mx[j], my[j], mz[j], ux, uy, uz,
+                                        g00, g01, g02, g11, g12, g22);
             }
             continue;
         }
@@ -119,27 +171,76 @@ Vec3 PanelField::sumOnce(const Vec3& x) const {
             const auto k = static_cast<std::size_t>(j);
             const Vec3 r{x.x - cx[j], x.y - cy[j], x.z - cz[j]};
             if (norm2(r) > near2_[k]) {
-                const Vec3 u = pointSourceDoublet4Pi(r, q[j], {mx[j], my[j], mz[j]});
-                ux += u.x;
-                uy += u.y;
-                uz += u.z;
+                addPointTerm<kGradient>(r.x, r.y, r.z, q[j], mx[j], my[j], mz[j], ux, uy, uz, g00, g01, g02, g11, g12,
+                                        g22);
                 continue;
             }
             // The source's velocity is log-singular on its edges: doublet-only (wake) panels skip
             // it, so a point on a wake edge stays finite.
-            if (sigma_[k] != 0.0) {
-                exact += sourceVelocity(shapes_[k], x, farFieldRatio_) * sigma_[k];
+            if constexpr (kGradient) {
+                Vec3 up{};
+                VelocityGradient gp{};
+                doubletVelocityGradient(shapes_[k], x, coreRadius_, up, gp);
+                exact += up * mu_[k];
+                for (std::size_t i = 0; i < 9; ++i) {
+                    ge[i] += gp[i] * mu_[k];
+                }
+                if (sigma_[k] != 0.0) {
+                    sourceVelocityGradient(shapes_[k], x, up, gp);
+                    exact += up * sigma_[k];
+                    for (std::size_t i = 0; i < 9; ++i) {
+                        ge[i] += gp[i] * sigma_[k];
+                    }
+                }
+            } else {
+                if (sigma_[k] != 0.0) {
+                    exact += sourceVelocity(shapes_[k], x, farFieldRatio_) * sigma_[k];
+                }
+                exact += doubletVelocity(shapes_[k], x, farFieldRatio_, coreRadius_) * mu_[k];
             }
-            exact += doubletVelocity(shapes_[k], x, farFieldRatio_, coreRadius_) * mu_[k];
+        }
+    }
+    if constexpr (kGradient) {
+        const VelocityGradient gf{g00, g01, g02, g01, g11, g12, g02, g12, g22};
+        for (std::size_t i = 0; i < 9; ++i) {
+            g[i] = gf[i] * kInv4Pi + ge[i];
         }
     }
     return Vec3{ux, uy, uz} * kInv4Pi + exact;
 }
 
-Vec3 PanelField::velocityAt(const Vec3& x) const {
-    Vec3 u = sumOnce(x);
+void PanelField::velocityGradientAt(const Vec3& x, Vec3& velocity, VelocityGradient& gradient) const {
+    velocity = sum<true>(x, gradient);
     if (mirror_) {
-        u += mirrorY(sumOnce(mirrorY(x)));
+        // The image field M u(M x), M = diag(1, -1, 1): its gradient is M G(M x) M.
+        VelocityGradient gi{};
+        velocity += mirrorY(sum<true>(mirrorY(x), gi));
+        for (int i = 0; i < 3; ++i) {
+            for (int k = 0; k < 3; ++k) {
+                const Real sign = (i == 1) != (k == 1) ? -1.0 : 1.0;
+                gradient[static_cast<std::size_t>(3 * i + k)] += sign * gi[static_cast<std::size_t>(3 * i + k)];
+            }
+        }
+    }
+}
+
+void PanelField::velocityGradient(std::span<const Vec3> points, std::span<Vec3> velocity,
+                                  std::span<VelocityGradient> gradient) const {
+    MANTAFSI_ASSERT(points.size() == velocity.size() && points.size() == gradient.size(),
+                    "points " << points.size() << " velocity " << velocity.size() << " gradient " << gradient.size());
+    const auto np = static_cast<long>(points.size());
+#pragma omp parallel for schedule(dynamic, 16)
+    for (long k = 0; k < np; ++k) {
+        const auto i = static_cast<std::size_t>(k);
+        velocityGradientAt(points[i], velocity[i], gradient[i]);
+    }
+}
+
+Vec3 PanelField::velocityAt(const Vec3& x) const {
+    VelocityGradient unused;
+    Vec3 u = sum<false>(x, unused);
+    if (mirror_) {
+        u += mirrorY(sum<false>(mirrorY(x), unused));
     }
     return u;
 }

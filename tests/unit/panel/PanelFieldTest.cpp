@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -77,6 +79,73 @@ TEST(PanelField, VelocityEqualsThePanelByPanelSumNearAndFar) {
         ASSERT_LT(err, kRoundOff) << "point " << k;
     }
     std::printf("PanelField: worst relative difference to the direct sum %.2e\n", worst);
+}
+
+/// Largest |G - central difference of velocityAt| over the 9 entries, relative to max |G|.
+Real gradientMismatch(const PanelField& field, const Vec3& x, Real h) {
+    Vec3 u{};
+    std::array<Real, 9> g{};
+    field.velocityGradientAt(x, u, g);
+    EXPECT_LT(norm(u - field.velocityAt(x)), 1e-13 * std::max(norm(u), 1e-3));
+    Real err = 0.0;
+    Real scale = 0.0;
+    for (int k = 0; k < 3; ++k) {
+        Vec3 xp = x;
+        Vec3 xm = x;
+        xp[k] += h;
+        xm[k] -= h;
+        const Vec3 d = (field.velocityAt(xp) - field.velocityAt(xm)) * (0.5 / h);
+        for (int i = 0; i < 3; ++i) {
+            err = std::max(err, std::abs(g[static_cast<std::size_t>(3 * i + k)] - d[i]));
+            scale = std::max(scale, std::abs(g[static_cast<std::size_t>(3 * i + k)]));
+        }
+    }
+    return err / scale;
+}
+
+TEST(PanelField, GradientIsTheDerivativeOfTheVelocityNearAndFar) {
+    std::mt19937 rng(5);
+    const auto elements = sheetWithWake(rng);
+    std::uniform_real_distribution<Real> u01(0.0, 1.0);
+    // Central differences of velocityAt with h = 1e-6 m: truncation ~(h / 0.01 m)^2, round-off
+    // ~1e-16 / h of the velocity, both well below 1e-6 of the gradient.
+    constexpr Real kH = 1e-6;
+    constexpr Real kTol = 1e-6;
+    // Exact formulas for every panel (no far-field switch): the near-field gradient formulas.
+    const PanelField exact(elements, true, kExactOnly, 1e-4);
+    // Point formulas for every panel of a field seen from far: the analytic far-field gradient.
+    const PanelField far(elements, true, 5.0, 1e-4);
+    Real worstNear = 0.0;
+    Real worstFar = 0.0;
+    for (int k = 0; k < 40; ++k) {
+        const Vec3 xn{0.16 * u01(rng) - 0.005, 0.14 * u01(rng) - 0.03, (k % 2 ? 0.008 : 0.015) + 0.03 * u01(rng)};
+        worstNear = std::max(worstNear, gradientMismatch(exact, xn, kH));
+        const Vec3 xf{2.0 * u01(rng) - 1.0 + 1.5, 2.0 * u01(rng) - 1.0, 2.0 * u01(rng) + 0.8};
+        worstFar = std::max(worstFar, gradientMismatch(far, xf, kH));
+        // The point formulas' gradient is symmetric and traceless (irrotational, solenoidal).
+        Vec3 u{};
+        std::array<Real, 9> g{};
+        far.velocityGradientAt(xf, u, g);
+        const Real gs = std::abs(g[0]) + std::abs(g[4]) + std::abs(g[8]) + std::abs(g[1]);
+        EXPECT_LT(std::abs(g[0] + g[4] + g[8]), 1e-12 * gs);
+        EXPECT_LT(std::abs(g[1] - g[3]) + std::abs(g[2] - g[6]) + std::abs(g[5] - g[7]), 1e-12 * gs);
+    }
+    std::printf("PanelField gradient against differences of the velocity: near %.2e, far %.2e\n",
+                worstNear, worstFar);
+    EXPECT_LT(worstNear, kTol);
+    EXPECT_LT(worstFar, kTol);
+    // The batch call gives the single-point values.
+    std::vector<Vec3> pts{{0.05, 0.07, 0.02}, {0.3, -0.2, 0.1}, {3.0, 1.0, 2.0}};
+    std::vector<Vec3> vel(pts.size());
+    std::vector<std::array<Real, 9>> grad(pts.size());
+    far.velocityGradient(pts, vel, grad);
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+        Vec3 u{};
+        std::array<Real, 9> g{};
+        far.velocityGradientAt(pts[k], u, g);
+        EXPECT_EQ(norm(u - vel[k]), 0.0);
+        for (std::size_t i = 0; i < 9; ++i) EXPECT_EQ(g[i], grad[k][i]);
+    }
 }
 
 TEST(PanelField, WithoutImageIsTheRealPanelsAlone) {

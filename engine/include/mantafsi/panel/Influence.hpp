@@ -92,6 +92,21 @@ Vec3 doubletVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio,
 /// unit circulation, regularised by coreRadius (m) as in doubletVelocity().
 Vec3 segmentVelocity(const Vec3& A, const Vec3& B, const Vec3& P, Real coreRadius);
 
+/// A velocity gradient du_i/dx_m (1/s per unit strength) at index 3 i + m.
+using VelocityGradient = std::array<Real, 9>;
+
+/// segmentVelocity() and its gradient in P, analytic.
+void segmentVelocityGradient(const Vec3& A, const Vec3& B, const Vec3& P, Real coreRadius, Vec3& u,
+                             VelocityGradient& g);
+
+/// sourceVelocity() with the exact formulas (no far-field switch) and its gradient in P, analytic
+/// (the log terms' derivatives and ∇Ω = −4π × the unit vortex ring's velocity on the boundary).
+void sourceVelocityGradient(const PanelShape& panel, const Vec3& P, Vec3& u, VelocityGradient& g);
+
+/// doubletVelocity() with the exact formulas (the vortex ring) and its gradient in P, analytic.
+void doubletVelocityGradient(const PanelShape& panel, const Vec3& P, Real coreRadius, Vec3& u,
+                             VelocityGradient& g);
+
 /// Signed solid angle (sr) of triangle (a, b, c) seen from P; positive on the side its
 /// counter-clockwise normal points to (van Oosterom & Strackee 1983).
 Real triangleSolidAngle(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& P);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <span>
 #include <vector>
 
@@ -39,6 +40,16 @@ class PanelField {
     /// Velocity (m/s) at one point.
     Vec3 velocityAt(const Vec3& x) const;
 
+    /// Velocity gradient du_i/dx_k (1/s, index 3 i + k) with the velocity, at `points`;
+    /// OpenMP-parallel over points. Analytic: the point source's and point doublet's gradient in
+    /// the far field, sourceVelocityGradient() and doubletVelocityGradient() in the near field.
+    void velocityGradient(std::span<const Vec3> points, std::span<Vec3> velocity,
+                          std::span<VelocityGradient> gradient) const;
+
+    /// The same at one point.
+    void velocityGradientAt(const Vec3& x, Vec3& velocity, VelocityGradient& gradient) const;
+
+
     /// Number of panels (images not counted).
     std::size_t size() const { return shapes_.size(); }
 
@@ -52,7 +63,9 @@ class PanelField {
         Real reach2 = 0.0;  ///< (sphere radius)², m².
     };
 
-    Vec3 sumOnce(const Vec3& x) const;
+    /// The real panels' velocity at x (and with kGradient its gradient into g).
+    template <bool kGradient>
+    Vec3 sum(const Vec3& x, VelocityGradient& g) const;
 
     bool mirror_ = false;
     Real farFieldRatio_ = 0.0;

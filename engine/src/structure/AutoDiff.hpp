@@ -293,29 +293,14 @@ template <class T>
 struct Q4 {
     T w{}, x{}, y{}, z{};
 };
-template <class T>
-Q4<T> mul(const Q4<T>& a, const Q4<T>& b) {
+/// Quaternion product; either factor may be a constant (Q4<double>), which multiplies by
+/// scalars only, with no derivative products.
+template <class A, class B>
+Q4<std::conditional_t<std::is_same_v<A, double>, B, A>> mul(const Q4<A>& a, const Q4<B>& b) {
     return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
             a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
             a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
             a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
-}
-/// Products with a constant quaternion: scalar multiples only, no derivative products.
-template <class T>
-    requires(!std::is_same_v<T, double>)
-Q4<T> mul(const Q4<T>& a, const Q4<double>& b) {
-    return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
-            a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-            a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
-            a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
-}
-template <class T>
-    requires(!std::is_same_v<T, double>)
-Q4<T> mul(const Q4<double>& a, const Q4<T>& b) {
-    return {b.w * a.w - b.x * a.x - b.y * a.y - b.z * a.z,
-            b.x * a.w + b.w * a.x + b.z * a.y - b.y * a.z,
-            b.y * a.w - b.z * a.x + b.w * a.y + b.x * a.z,
-            b.z * a.w + b.y * a.x - b.x * a.y + b.w * a.z};
 }
 template <class T>
 Q4<T> conj(const Q4<T>& a) { return {a.w, -a.x, -a.y, -a.z}; }

@@ -71,8 +71,13 @@ struct P2PBlock {
     alignas(64) Real fb[kP2PBlock];  // coef (sqrt(2/pi) e^{-s} - 3 A) / |r|^2
 };
 
+/// Which kernel a block's radial pass evaluates.
+enum class P2PBranch { Singular, Large, LargeAndSmall };
+
 /// The radial pass over one block: accumulates velocity, coef A alpha and vorticity, stores fb.
-template <bool kVel, bool kGrad, bool kVort, bool kSmall>
+/// Singular: A = 1/rho^3 and no vorticity (every pair beyond the near-field radius); Large: the
+/// large-rho form of A only; LargeAndSmall: both, selected per pair.
+template <bool kVel, bool kGrad, bool kVort, P2PBranch kBranch>
 inline void p2pRadial(const PreparedSources& s,
                       std::size_t b0,
                       std::size_t n,
@@ -94,22 +99,34 @@ inline void p2pRadial(const PreparedSources& s,
     Real u0 = 0, u1 = 0, u2 = 0, ga0 = 0, ga1 = 0, ga2 = 0, w0 = 0, w1 = 0, w2 = 0;
 #pragma omp simd reduction(+ : u0, u1, u2, ga0, ga1, ga2, w0, w1, w2)
     for (std::size_t k = 0; k < n; ++k) {
-        const Real e = kernel::expNegative(0.5 * rho2[k]);
-        if constexpr (kVort) {
-            const Real cw = bco[k] * kernel::kSqrt2OverPi * e;
-            w0 += cw * bax[k];
-            w1 += cw * bay[k];
-            w2 += cw * baz[k];
+        Real ca = 0.0;
+        Real cb = 0.0;
+        if constexpr (kBranch == P2PBranch::Singular) {
+            const Real invR = 1.0 / std::sqrt(r2[k]);
+            const Real invR2 = invR * invR;
+            ca = kernel::kInv4Pi * invR2 * invR;
+            cb = -3.0 * ca * invR2;
+        } else {
+            const Real e = kernel::expNegative(0.5 * rho2[k]);
+            if constexpr (kVort) {
+                const Real cw = bco[k] * kernel::kSqrt2OverPi * e;
+                w0 += cw * bax[k];
+                w1 += cw * bay[k];
+                w2 += cw * baz[k];
+            }
+            if constexpr (kVel || kGrad) {
+                const Real r2s = r2[k] > 1e-300 ? r2[k] : 1e-300;
+                const Real invR = 1.0 / std::sqrt(r2s);
+                Real a = kernel::regularisedALarge(beps[k] * invR, e);
+                if constexpr (kBranch == P2PBranch::LargeAndSmall) {
+                    const Real aSmall = kernel::regularisedASmall(rho2[k]);
+                    a = kernel::usesSmallBranch(rho2[k]) ? aSmall : a;
+                }
+                ca = bco[k] * a;
+                if constexpr (kGrad) cb = bco[k] * (kernel::kSqrt2OverPi * e - 3.0 * a) * (invR * invR);
+            }
         }
         if constexpr (kVel || kGrad) {
-            const Real r2s = r2[k] > 1e-300 ? r2[k] : 1e-300;
-            const Real invR = 1.0 / std::sqrt(r2s);
-            Real a = kernel::regularisedALarge(beps[k] * invR, e);
-            if constexpr (kSmall) {
-                const Real aSmall = kernel::regularisedASmall(rho2[k]);
-                a = kernel::usesSmallBranch(rho2[k]) ? aSmall : a;
-            }
-            const Real ca = bco[k] * a;
             if constexpr (kVel) {
                 u0 += ca * (bay[k] * rz[k] - baz[k] * ry[k]);
                 u1 += ca * (baz[k] * rx[k] - bax[k] * rz[k]);
@@ -119,7 +136,7 @@ inline void p2pRadial(const PreparedSources& s,
                 ga0 += ca * bax[k];
                 ga1 += ca * bay[k];
                 ga2 += ca * baz[k];
-                fb[k] = bco[k] * (kernel::kSqrt2OverPi * e - 3.0 * a) * (invR * invR);
+                fb[k] = cb;
             }
         }
     }
@@ -132,44 +149,6 @@ inline void p2pRadial(const PreparedSources& s,
     wv[0] += w0;
     wv[1] += w1;
     wv[2] += w2;
-}
-
-/// The singular kernel's pass over one block: u = sum alpha x r / (4 pi |r|^3) and its gradient.
-template <bool kVel, bool kGrad>
-inline void p2pSingular(const PreparedSources& s, std::size_t b0, std::size_t n, P2PBlock& blk, Real (&uv)[3],
-                        Real (&ga)[3]) {
-    const Real* __restrict bax = s.ax.data() + b0;
-    const Real* __restrict bay = s.ay.data() + b0;
-    const Real* __restrict baz = s.az.data() + b0;
-    const Real* __restrict rx = blk.rx;
-    const Real* __restrict ry = blk.ry;
-    const Real* __restrict rz = blk.rz;
-    const Real* __restrict r2 = blk.r2;
-    Real* __restrict fb = blk.fb;
-    Real u0 = 0, u1 = 0, u2 = 0, ga0 = 0, ga1 = 0, ga2 = 0;
-#pragma omp simd reduction(+ : u0, u1, u2, ga0, ga1, ga2)
-    for (std::size_t k = 0; k < n; ++k) {
-        const Real invR = 1.0 / std::sqrt(r2[k]);
-        const Real invR2 = invR * invR;
-        const Real ca = kernel::kInv4Pi * invR2 * invR;
-        if constexpr (kVel) {
-            u0 += ca * (bay[k] * rz[k] - baz[k] * ry[k]);
-            u1 += ca * (baz[k] * rx[k] - bax[k] * rz[k]);
-            u2 += ca * (bax[k] * ry[k] - bay[k] * rx[k]);
-        }
-        if constexpr (kGrad) {
-            ga0 += ca * bax[k];
-            ga1 += ca * bay[k];
-            ga2 += ca * baz[k];
-            fb[k] = -3.0 * ca * invR2;
-        }
-    }
-    uv[0] += u0;
-    uv[1] += u1;
-    uv[2] += u2;
-    ga[0] += ga0;
-    ga[1] += ga1;
-    ga[2] += ga2;
 }
 
 template <bool kVel, bool kGrad, bool kVort>
@@ -207,11 +186,11 @@ inline void p2p(const PreparedSources& s,
         }
         if (rho2Min >= rho2Singular) {
             if constexpr (!kVel && !kGrad) continue;
-            p2pSingular<kVel, kGrad>(s, b0, n, blk, uv, ga);
+            p2pRadial<kVel, kGrad, kVort, P2PBranch::Singular>(s, b0, n, blk, uv, ga, wv);
         } else if (kernel::usesSmallBranch(rho2Min)) {
-            p2pRadial<kVel, kGrad, kVort, true>(s, b0, n, blk, uv, ga, wv);
+            p2pRadial<kVel, kGrad, kVort, P2PBranch::LargeAndSmall>(s, b0, n, blk, uv, ga, wv);
         } else {
-            p2pRadial<kVel, kGrad, kVort, false>(s, b0, n, blk, uv, ga, wv);
+            p2pRadial<kVel, kGrad, kVort, P2PBranch::Large>(s, b0, n, blk, uv, ga, wv);
         }
         if constexpr (kGrad) {
             const Real* __restrict bax = s.ax.data() + b0;

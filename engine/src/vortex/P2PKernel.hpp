@@ -57,9 +57,9 @@ struct TargetSums {
 /// the singular Biot-Savart kernel (A = 1/rho^3, no exp, no vorticity): the fast summation
 /// passes its near-field radius there, beyond which its far field uses that kernel too (the
 /// leaf pairs of its near lists hold several times more pairs than the radius encloses); the
-/// direct sum passes infinity and stays exact. One loop with all 15 sums of velocity and gradient and
-/// both branches of A for every pair left AVX2's 16 vector registers no room for the kernel.
-inline constexpr std::size_t kP2PBlock = 128;
+/// direct sum passes infinity and stays exact. One loop with all 15 sums of velocity and gradient
+/// and both branches of A for every pair left AVX2's 16 vector registers no room for the kernel.
+inline constexpr std::size_t kP2PBlock = 64;
 
 /// Per-block scratch of p2p.
 struct P2PBlock {
@@ -69,14 +69,59 @@ struct P2PBlock {
     alignas(64) Real r2[kP2PBlock];
     alignas(64) Real rho2[kP2PBlock];
     alignas(64) Real fb[kP2PBlock];  // coef (sqrt(2/pi) e^{-s} - 3 A) / |r|^2
+    alignas(64) Real fa[kP2PBlock];  // coef A
+    alignas(64) Real e[kP2PBlock];   // exp(-rho^2 / 2)
+    alignas(64) Real invR[kP2PBlock];
 };
 
 /// Which kernel a block's radial pass evaluates.
 enum class P2PBranch { Singular, Large, LargeAndSmall };
 
-/// The radial pass over one block: accumulates velocity, coef A alpha and vorticity, stores fb.
+/// Adds the velocity and the antisymmetric gradient part (coef A alpha) of one block, given
+/// fa = coef A per pair.
+template <bool kVel, bool kGrad>
+inline void p2pLinear(const PreparedSources& s,
+                      std::size_t b0,
+                      std::size_t n,
+                      const P2PBlock& blk,
+                      Real (&uv)[3],
+                      Real (&ga)[3]) {
+    const Real* __restrict bax = s.ax.data() + b0;
+    const Real* __restrict bay = s.ay.data() + b0;
+    const Real* __restrict baz = s.az.data() + b0;
+    const Real* __restrict rx = blk.rx;
+    const Real* __restrict ry = blk.ry;
+    const Real* __restrict rz = blk.rz;
+    const Real* __restrict fa = blk.fa;
+    Real u0 = 0, u1 = 0, u2 = 0, ga0 = 0, ga1 = 0, ga2 = 0;
+#pragma omp simd reduction(+ : u0, u1, u2, ga0, ga1, ga2)
+    for (std::size_t k = 0; k < n; ++k) {
+        if constexpr (kVel) {
+            u0 += fa[k] * (bay[k] * rz[k] - baz[k] * ry[k]);
+            u1 += fa[k] * (baz[k] * rx[k] - bax[k] * rz[k]);
+            u2 += fa[k] * (bax[k] * ry[k] - bay[k] * rx[k]);
+        }
+        if constexpr (kGrad) {
+            ga0 += fa[k] * bax[k];
+            ga1 += fa[k] * bay[k];
+            ga2 += fa[k] * baz[k];
+        }
+    }
+    uv[0] += u0;
+    uv[1] += u1;
+    uv[2] += u2;
+    ga[0] += ga0;
+    ga[1] += ga1;
+    ga[2] += ga2;
+}
+
+/// The radial pass over one block: accumulates velocity, coef A alpha and vorticity; stores fa, fb.
 /// Singular: A = 1/rho^3 and no vorticity (every pair beyond the near-field radius); Large: the
-/// large-rho form of A only; LargeAndSmall: both, selected per pair.
+/// large-rho form of A only; LargeAndSmall: both, selected per pair. The Gaussian branches run in
+/// three loops (exp and 1/|r|; A and the radial factors; the sums): as one loop body a pair's
+/// dependency chain (exp, the interpolants of A, the sums: ~230 instructions for 4 pairs) was
+/// longer than the reorder window, so the loop ran at one pair's latency rather than at the FMA
+/// units' throughput (direct sum ~10 % faster).
 template <bool kVel, bool kGrad, bool kVort, P2PBranch kBranch>
 inline void p2pRadial(const PreparedSources& s,
                       std::size_t b0,
@@ -90,65 +135,55 @@ inline void p2pRadial(const PreparedSources& s,
     const Real* __restrict baz = s.az.data() + b0;
     const Real* __restrict beps = s.eps.data() + b0;
     const Real* __restrict bco = s.coef.data() + b0;
-    const Real* __restrict rx = blk.rx;
-    const Real* __restrict ry = blk.ry;
-    const Real* __restrict rz = blk.rz;
     const Real* __restrict r2 = blk.r2;
     const Real* __restrict rho2 = blk.rho2;
     Real* __restrict fb = blk.fb;
-    Real u0 = 0, u1 = 0, u2 = 0, ga0 = 0, ga1 = 0, ga2 = 0, w0 = 0, w1 = 0, w2 = 0;
-#pragma omp simd reduction(+ : u0, u1, u2, ga0, ga1, ga2, w0, w1, w2)
-    for (std::size_t k = 0; k < n; ++k) {
-        Real ca = 0.0;
-        Real cb = 0.0;
-        if constexpr (kBranch == P2PBranch::Singular) {
+    Real* __restrict fa = blk.fa;
+    if constexpr (kBranch == P2PBranch::Singular) {
+#pragma omp simd
+        for (std::size_t k = 0; k < n; ++k) {
             const Real invR = 1.0 / std::sqrt(r2[k]);
             const Real invR2 = invR * invR;
-            ca = kernel::kInv4Pi * invR2 * invR;
-            cb = -3.0 * ca * invR2;
-        } else {
-            const Real e = kernel::expNegative(0.5 * rho2[k]);
+            fa[k] = kernel::kInv4Pi * invR2 * invR;
+            fb[k] = -3.0 * fa[k] * invR2;
+        }
+    } else {
+        Real* __restrict e = blk.e;
+        Real* __restrict invR = blk.invR;
+#pragma omp simd
+        for (std::size_t k = 0; k < n; ++k) {
+            e[k] = kernel::expNegative(0.5 * rho2[k]);
+            const Real r2s = r2[k] > 1e-300 ? r2[k] : 1e-300;
+            invR[k] = 1.0 / std::sqrt(r2s);
+        }
+        Real w0 = 0, w1 = 0, w2 = 0;
+#pragma omp simd reduction(+ : w0, w1, w2)
+        for (std::size_t k = 0; k < n; ++k) {
             if constexpr (kVort) {
-                const Real cw = bco[k] * kernel::kSqrt2OverPi * e;
+                const Real cw = bco[k] * kernel::kSqrt2OverPi * e[k];
                 w0 += cw * bax[k];
                 w1 += cw * bay[k];
                 w2 += cw * baz[k];
             }
             if constexpr (kVel || kGrad) {
-                const Real r2s = r2[k] > 1e-300 ? r2[k] : 1e-300;
-                const Real invR = 1.0 / std::sqrt(r2s);
-                Real a = kernel::regularisedALarge(beps[k] * invR, e);
+                Real a = kernel::regularisedALarge(beps[k] * invR[k], e[k]);
                 if constexpr (kBranch == P2PBranch::LargeAndSmall) {
                     const Real aSmall = kernel::regularisedASmall(rho2[k]);
                     a = kernel::usesSmallBranch(rho2[k]) ? aSmall : a;
                 }
-                ca = bco[k] * a;
-                if constexpr (kGrad) cb = bco[k] * (kernel::kSqrt2OverPi * e - 3.0 * a) * (invR * invR);
+                fa[k] = bco[k] * a;
+                if constexpr (kGrad) {
+                    fb[k] = bco[k] * (kernel::kSqrt2OverPi * e[k] - 3.0 * a) * (invR[k] * invR[k]);
+                }
             }
         }
-        if constexpr (kVel || kGrad) {
-            if constexpr (kVel) {
-                u0 += ca * (bay[k] * rz[k] - baz[k] * ry[k]);
-                u1 += ca * (baz[k] * rx[k] - bax[k] * rz[k]);
-                u2 += ca * (bax[k] * ry[k] - bay[k] * rx[k]);
-            }
-            if constexpr (kGrad) {
-                ga0 += ca * bax[k];
-                ga1 += ca * bay[k];
-                ga2 += ca * baz[k];
-                fb[k] = cb;
-            }
-        }
+        wv[0] += w0;
+        wv[1] += w1;
+        wv[2] += w2;
     }
-    uv[0] += u0;
-    uv[1] += u1;
-    uv[2] += u2;
-    ga[0] += ga0;
-    ga[1] += ga1;
-    ga[2] += ga2;
-    wv[0] += w0;
-    wv[1] += w1;
-    wv[2] += w2;
+    if constexpr (kVel || kGrad) {
+        p2pLinear<kVel, kGrad>(s, b0, n, blk, uv, ga);
+    }
 }
 
 template <bool kVel, bool kGrad, bool kVort>

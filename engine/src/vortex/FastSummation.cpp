@@ -27,6 +27,12 @@ namespace mantafsi::vortex {
 namespace {
 
 constexpr int kMaxOrder = 12;
+/// Source cells translated together by one M2L pass (one AVX2 register of doubles): the
+/// contraction runs across cells in SIMD with plain loads instead of gathering D^{g+b} per term.
+constexpr int kM2LLanes = 4;
+/// kM2LLanes doubles as one vector (GCC/Clang vector extension: the compiler's loop vectoriser
+/// turned the lane loops into 2-wide code with shuffles).
+typedef Real Lanes __attribute__((vector_size(kM2LLanes * sizeof(Real))));
 
 int coefficientCount(int p) {
     return (p + 1) * (p + 2) * (p + 3) / 6;
@@ -136,25 +142,48 @@ struct Tables {
         }
     }
 
-    /// out[k] = D^n [1/(4 pi |R|)] for all |n| <= p.
-    void derivatives(Real rx, Real ry, Real rz, Real* out) const {
-        const Real r[3] = {rx, ry, rz};
-        const Real r2 = rx * rx + ry * ry + rz * rz;
-        const Real inv2 = 1.0 / r2;
-        out[0] = kernel::kInv4Pi / std::sqrt(r2);
+    /// out[k * kM2LLanes + l] = D^n [1/(4 pi |R_l|)] for all |n| <= p, for kM2LLanes separations
+    /// R_l at once (the lanes are independent: the recurrence runs in SIMD across them).
+    void derivatives(const Real (&rx)[kM2LLanes],
+                     const Real (&ry)[kM2LLanes],
+                     const Real (&rz)[kM2LLanes],
+                     Real* __restrict out) const {
+        const Real* r[3] = {rx, ry, rz};
+        Real inv2[kM2LLanes];
+#pragma omp simd
+        for (int l = 0; l < kM2LLanes; ++l) {
+            const Real r2 = rx[l] * rx[l] + ry[l] * ry[l] + rz[l] * rz[l];
+            inv2[l] = 1.0 / r2;
+            out[l] = kernel::kInv4Pi / std::sqrt(r2);
+        }
         for (int k = 1; k < nc; ++k) {
             const int n = degree[k];
-            Real s = 0.0;
+            Real sum[kM2LLanes] = {};
             for (int i = 0; i < 3; ++i) {
                 const int ni = index[k][i];
                 if (ni >= 1) {
-                    s -= (2 * n - 1) * ni * r[i] * out[minusOne[k][i]];
+                    const Real c1 = static_cast<Real>((2 * n - 1) * ni);
+                    const Real* prev = out + minusOne[k][i] * kM2LLanes;
+                    const Real* ri = r[i];
+#pragma omp simd
+                    for (int l = 0; l < kM2LLanes; ++l) {
+                        sum[l] -= c1 * ri[l] * prev[l];
+                    }
                 }
                 if (ni >= 2) {
-                    s -= (n - 1) * ni * (ni - 1) * out[minusTwo[k][i]];
+                    const Real c2 = static_cast<Real>((n - 1) * ni * (ni - 1));
+                    const Real* prev2 = out + minusTwo[k][i] * kM2LLanes;
+#pragma omp simd
+                    for (int l = 0; l < kM2LLanes; ++l) {
+                        sum[l] -= c2 * prev2[l];
+                    }
                 }
             }
-            out[k] = s * inv2 / n;
+            const Real invN = 1.0 / n;
+#pragma omp simd
+            for (int l = 0; l < kM2LLanes; ++l) {
+                out[k * kM2LLanes + l] = sum[l] * inv2[l] * invN;
+            }
         }
     }
 };
@@ -167,6 +196,47 @@ const Tables& tablesFor(int p) {
         (std::make_index_sequence<kMaxOrder + 1>{});
     }();
     return all[p];
+}
+
+/// Spreads the low 21 bits of v to every third bit (bit k -> bit 3k).
+std::uint64_t spreadBits(std::uint64_t v) {
+    v &= 0x1fffffu;
+    v = (v | v << 32) & 0x1f00000000ffffu;
+    v = (v | v << 16) & 0x1f0000ff0000ffu;
+    v = (v | v << 8) & 0x100f00f00f00f00fu;
+    v = (v | v << 4) & 0x10c30c30c30c30c3u;
+    v = (v | v << 2) & 0x1249249249249249u;
+    return v;
+}
+
+/// `order` = the points sorted by their Morton (Z-order) key on a 2^21 grid over the cube of
+/// half-width `half` about `mid`. The octree's octant partition is stable, so the particles of a
+/// leaf stay in Z-order: any contiguous run of them is spatially compact, which lets the P2P kernel
+/// choose its cheaper branches for short blocks of a leaf (most pairs of a near list are far).
+void mortonOrder(const Real* px,
+                 const Real* py,
+                 const Real* pz,
+                 std::size_t n,
+                 const Real (&mid)[3],
+                 Real half,
+                 std::vector<std::size_t>& order) {
+    constexpr Real kCells = 2097152.0;  // 2^21
+    const Real scale = kCells / (2.0 * half);
+    auto cell = [&](Real v, Real m) {
+        const Real c = std::floor((v - (m - half)) * scale);
+        return static_cast<std::uint64_t>(std::clamp(c, 0.0, kCells - 1.0));
+    };
+    std::vector<std::pair<std::uint64_t, std::size_t>> keyed(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        keyed[i] = {spreadBits(cell(px[i], mid[0])) | spreadBits(cell(py[i], mid[1])) << 1 |
+                        spreadBits(cell(pz[i], mid[2])) << 2,
+                    i};
+    }
+    std::sort(keyed.begin(), keyed.end());
+    order.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        order[i] = keyed[i].second;
+    }
 }
 
 struct Cell {
@@ -194,10 +264,6 @@ struct Tree {
                const Real* eps,
                std::size_t n,
                int leafSize) {
-        order.resize(n);
-        for (std::size_t i = 0; i < n; ++i) {
-            order[i] = i;
-        }
         cells.clear();
         leaves.clear();
         levels.clear();
@@ -217,6 +283,7 @@ struct Tree {
             mid[d] = 0.5 * (hi[d] + lo[d]);
         }
         half = half * (1.0 + 1e-12) + 1e-300;
+        mortonOrder(px, py, pz, n, mid, half, order);
         struct Work {
             int cell;
             Real mid[3];
@@ -465,9 +532,9 @@ void FastSummation::run(const SourcesView& src,
     const Real theta = options_.theta;
     std::vector<std::pair<int, int>> m2lPairs;
     std::vector<std::pair<int, int>> p2pPairs;
-    // One M2L costs ~3 C(p+6, 6) fused multiply-adds with gathers; one kernel pair ~20 of them
-    // (velocity + gradient, AVX2). Well-separated cell pairs with fewer particle pairs than that
-    // are summed directly, which is both cheaper and exact.
+    // One M2L costs ~3 C(p+6, 6) fused multiply-adds (4 source cells a SIMD pass); one kernel pair
+    // ~20 of them (velocity + gradient, AVX2). Well-separated cell pairs with fewer particle pairs
+    // than that are summed directly, which is both cheaper and exact.
     const int p = options_.order;
     const double m2lCostInPairs =
         3.0 * (p + 1) * (p + 2) * (p + 3) * (p + 4) * (p + 5) * (p + 6) / 720.0 / 20.0;
@@ -585,34 +652,75 @@ void FastSummation::run(const SourcesView& src,
         const auto ntc = static_cast<std::ptrdiff_t>(tTree.cells.size());
 #pragma omp parallel
         {
-            std::vector<Real> D(nc);
+            std::vector<Lanes> dStore(nc), mStore(3 * nc), lStore(3 * nc);
+            Real* D = reinterpret_cast<Real*>(dStore.data());
+            Real* Mt = reinterpret_cast<Real*>(mStore.data());
 #pragma omp for schedule(dynamic, 4)
             for (std::ptrdiff_t a = 0; a < ntc; ++a) {
-                if (m2l.start[a] == m2l.start[a + 1]) {
+                const std::size_t q0 = m2l.start[a];
+                const std::size_t q1 = m2l.start[a + 1];
+                if (q0 == q1) {
                     continue;
                 }
                 hasLocal[a] = 1;
                 const Cell& A = tTree.cells[a];
-                Real* L = &localExp[static_cast<std::size_t>(a) * 3 * nc];
-                for (std::size_t q = m2l.start[a]; q < m2l.start[a + 1]; ++q) {
-                    const int b = m2l.item[q];
-                    const Cell& B = sTree.cells[b];
-                    const Real* M = &multi[static_cast<std::size_t>(b) * 3 * nc];
-                    T.derivatives(A.c[0] - B.c[0], A.c[1] - B.c[1], A.c[2] - B.c[2], D.data());
-                    for (int g = 0; g < nc; ++g) {
-                        const auto& add = T.m2lAdd[g];
-                        const int nb = static_cast<int>(add.size());
-                        Real s0 = 0.0, s1 = 0.0, s2 = 0.0;
-#pragma omp simd reduction(+ : s0, s1, s2)
-                        for (int k = 0; k < nb; ++k) {
-                            const Real dv = D[add[k]];
-                            s0 += M[k] * dv;
-                            s1 += M[nc + k] * dv;
-                            s2 += M[2 * nc + k] * dv;
+                std::fill(lStore.begin(), lStore.end(), Lanes{});
+                for (std::size_t q = q0; q < q1; q += kM2LLanes) {
+                    // Lanes past the end of the list carry zero moments at a unit separation.
+                    Real rx[kM2LLanes], ry[kM2LLanes], rz[kM2LLanes];
+                    for (int l = 0; l < kM2LLanes; ++l) {
+                        const bool live = q + l < q1;
+                        const Cell& B = sTree.cells[live ? m2l.item[q + l] : 0];
+                        rx[l] = live ? A.c[0] - B.c[0] : 1.0;
+                        ry[l] = live ? A.c[1] - B.c[1] : 0.0;
+                        rz[l] = live ? A.c[2] - B.c[2] : 0.0;
+                        const Real* M =
+                            live ? &multi[static_cast<std::size_t>(m2l.item[q + l]) * 3 * nc]
+                                 : nullptr;
+                        for (int c = 0; c < 3; ++c) {
+                            for (int b = 0; b < nc; ++b) {
+                                // Mt[(b * 3 + component) * lanes + l]
+                                Mt[(b * 3 + c) * kM2LLanes + l] = live ? M[c * nc + b] : 0.0;
+                            }
                         }
-                        L[g] += s0;
-                        L[nc + g] += s1;
-                        L[2 * nc + g] += s2;
+                    }
+                    T.derivatives(rx, ry, rz, D);
+                    const Lanes* dv = dStore.data();
+                    const Lanes* mv = mStore.data();
+                    Lanes* lt = lStore.data();
+                    for (int g = 0; g < nc; ++g) {
+                        const int* add = T.m2lAdd[g].data();
+                        const int nb = static_cast<int>(T.m2lAdd[g].size());
+                        // Two interleaved sums per component: six independent FMA chains
+                        // keep both FMA pipes busy (one chain a component waited on latency).
+                        Lanes s0 = {}, s1 = {}, s2 = {}, t0 = {}, t1 = {}, t2 = {};
+                        int k = 0;
+                        for (; k + 1 < nb; k += 2) {
+                            const Lanes d = dv[add[k]];
+                            const Lanes e = dv[add[k + 1]];
+                            s0 += mv[3 * k] * d;
+                            s1 += mv[3 * k + 1] * d;
+                            s2 += mv[3 * k + 2] * d;
+                            t0 += mv[3 * k + 3] * e;
+                            t1 += mv[3 * k + 4] * e;
+                            t2 += mv[3 * k + 5] * e;
+                        }
+                        if (k < nb) {
+                            const Lanes d = dv[add[k]];
+                            s0 += mv[3 * k] * d;
+                            s1 += mv[3 * k + 1] * d;
+                            s2 += mv[3 * k + 2] * d;
+                        }
+                        lt[3 * g] += s0 + t0;
+                        lt[3 * g + 1] += s1 + t1;
+                        lt[3 * g + 2] += s2 + t2;
+                    }
+                }
+                Real* L = &localExp[static_cast<std::size_t>(a) * 3 * nc];
+                for (int g = 0; g < nc; ++g) {
+                    for (int c = 0; c < 3; ++c) {
+                        const Lanes& lt = lStore[g * 3 + c];
+                        L[c * nc + g] += (lt[0] + lt[1]) + (lt[2] + lt[3]);
                     }
                 }
             }

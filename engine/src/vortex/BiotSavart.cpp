@@ -43,8 +43,12 @@ void addDirect(const SourcesView& sources,
                FieldSamples& out) {
     MANTAFSI_ASSERT(out.size() == targets.count || targets.count == 0,
                     "out.size() = " << out.size() << ", targets.count = " << targets.count);
+    // Sources in Z-order: a block of them is compact, so the far blocks of a target skip the
+    // small-rho interpolant of A (the result is the same sum in another order).
+    std::vector<std::size_t> order;
+    detail::mortonOrder(sources.x, sources.y, sources.z, sources.count, order);
     detail::PreparedSources s;
-    s.assign(sources);
+    s.assign(sources, order.data());
     const auto nt = static_cast<std::ptrdiff_t>(targets.count);
 #pragma omp parallel for schedule(static) if (nt * static_cast <std::ptrdiff_t>(sources.count) > \
                                               20000)

@@ -198,47 +198,6 @@ const Tables& tablesFor(int p) {
     return all[p];
 }
 
-/// Spreads the low 21 bits of v to every third bit (bit k -> bit 3k).
-std::uint64_t spreadBits(std::uint64_t v) {
-    v &= 0x1fffffu;
-    v = (v | v << 32) & 0x1f00000000ffffu;
-    v = (v | v << 16) & 0x1f0000ff0000ffu;
-    v = (v | v << 8) & 0x100f00f00f00f00fu;
-    v = (v | v << 4) & 0x10c30c30c30c30c3u;
-    v = (v | v << 2) & 0x1249249249249249u;
-    return v;
-}
-
-/// `order` = the points sorted by their Morton (Z-order) key on a 2^21 grid over the cube of
-/// half-width `half` about `mid`. The octree's octant partition is stable, so the particles of a
-/// leaf stay in Z-order: any contiguous run of them is spatially compact, which lets the P2P kernel
-/// choose its cheaper branches for short blocks of a leaf (most pairs of a near list are far).
-void mortonOrder(const Real* px,
-                 const Real* py,
-                 const Real* pz,
-                 std::size_t n,
-                 const Real (&mid)[3],
-                 Real half,
-                 std::vector<std::size_t>& order) {
-    constexpr Real kCells = 2097152.0;  // 2^21
-    const Real scale = kCells / (2.0 * half);
-    auto cell = [&](Real v, Real m) {
-        const Real c = std::floor((v - (m - half)) * scale);
-        return static_cast<std::uint64_t>(std::clamp(c, 0.0, kCells - 1.0));
-    };
-    std::vector<std::pair<std::uint64_t, std::size_t>> keyed(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        keyed[i] = {spreadBits(cell(px[i], mid[0])) | spreadBits(cell(py[i], mid[1])) << 1 |
-                        spreadBits(cell(pz[i], mid[2])) << 2,
-                    i};
-    }
-    std::sort(keyed.begin(), keyed.end());
-    order.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        order[i] = keyed[i].second;
-    }
-}
-
 struct Cell {
     Real c[3] = {0, 0, 0};  // expansion centre (centre of the tight bounding box)
     Real radius = 0;        // max distance of a point from c
@@ -267,23 +226,9 @@ struct Tree {
         cells.clear();
         leaves.clear();
         levels.clear();
-        Real lo[3] = {1e300, 1e300, 1e300};
-        Real hi[3] = {-1e300, -1e300, -1e300};
-        for (std::size_t i = 0; i < n; ++i) {
-            const Real p[3] = {px[i], py[i], pz[i]};
-            for (int d = 0; d < 3; ++d) {
-                lo[d] = std::min(lo[d], p[d]);
-                hi[d] = std::max(hi[d], p[d]);
-            }
-        }
-        Real half = 0.0;
         Real mid[3];
-        for (int d = 0; d < 3; ++d) {
-            half = std::max(half, 0.5 * (hi[d] - lo[d]));
-            mid[d] = 0.5 * (hi[d] + lo[d]);
-        }
-        half = half * (1.0 + 1e-12) + 1e-300;
-        mortonOrder(px, py, pz, n, mid, half, order);
+        const Real half = detail::boundingCube(px, py, pz, n, mid);
+        detail::mortonOrder(px, py, pz, n, mid, half, order);
         struct Work {
             int cell;
             Real mid[3];

@@ -3,8 +3,11 @@
 // Private to mantafsi_vortex: the SIMD particle-to-particle kernel shared by the direct sum and
 // the near field of the fast summation.
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "mantafsi/core/Real.hpp"
@@ -12,6 +15,82 @@
 #include "mantafsi/vortex/GaussianKernel.hpp"
 
 namespace mantafsi::vortex::detail {
+
+/// Spreads the low 21 bits of v to every third bit (bit k -> bit 3k).
+inline std::uint64_t spreadBits(std::uint64_t v) {
+    v &= 0x1fffffu;
+    v = (v | v << 32) & 0x1f00000000ffffu;
+    v = (v | v << 16) & 0x1f0000ff0000ffu;
+    v = (v | v << 8) & 0x100f00f00f00f00fu;
+    v = (v | v << 4) & 0x10c30c30c30c30c3u;
+    v = (v | v << 2) & 0x1249249249249249u;
+    return v;
+}
+
+/// `order` = the points sorted by their Morton (Z-order) key on a 2^21 grid over the cube of
+/// half-width `half` about `mid`: any contiguous run of them is spatially compact, so p2p's
+/// per-block choice of the cheaper branches applies to most blocks. The octree's octant partition
+/// is stable, so the particles of a leaf stay in this order.
+inline void mortonOrder(const Real* px,
+                        const Real* py,
+                        const Real* pz,
+                        std::size_t n,
+                        const Real (&mid)[3],
+                        Real half,
+                        std::vector<std::size_t>& order) {
+    constexpr Real kCells = 2097152.0;  // 2^21
+    const Real scale = kCells / (2.0 * half);
+    auto cell = [&](Real v, Real m) {
+        const Real c = std::floor((v - (m - half)) * scale);
+        return static_cast<std::uint64_t>(std::clamp(c, 0.0, kCells - 1.0));
+    };
+    std::vector<std::pair<std::uint64_t, std::size_t>> keyed(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        keyed[i] = {spreadBits(cell(px[i], mid[0])) | spreadBits(cell(py[i], mid[1])) << 1 |
+                        spreadBits(cell(pz[i], mid[2])) << 2,
+                    i};
+    }
+    std::sort(keyed.begin(), keyed.end());
+    order.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        order[i] = keyed[i].second;
+    }
+}
+
+/// Centre `mid` and half-width (returned, slightly enlarged so every point lies strictly inside)
+/// of the smallest axis-aligned cube about the points' bounding box centre that holds them.
+inline Real boundingCube(const Real* px,
+                         const Real* py,
+                         const Real* pz,
+                         std::size_t n,
+                         Real (&mid)[3]) {
+    Real lo[3] = {1e300, 1e300, 1e300};
+    Real hi[3] = {-1e300, -1e300, -1e300};
+    for (std::size_t i = 0; i < n; ++i) {
+        const Real p[3] = {px[i], py[i], pz[i]};
+        for (int d = 0; d < 3; ++d) {
+            lo[d] = std::min(lo[d], p[d]);
+            hi[d] = std::max(hi[d], p[d]);
+        }
+    }
+    Real half = 0.0;
+    for (int d = 0; d < 3; ++d) {
+        half = std::max(half, 0.5 * (hi[d] - lo[d]));
+        mid[d] = 0.5 * (hi[d] + lo[d]);
+    }
+    return half * (1.0 + 1e-12) + 1e-300;
+}
+
+/// mortonOrder over the points' own bounding cube.
+inline void mortonOrder(const Real* px,
+                        const Real* py,
+                        const Real* pz,
+                        std::size_t n,
+                        std::vector<std::size_t>& order) {
+    Real mid[3];
+    const Real half = boundingCube(px, py, pz, n, mid);
+    mortonOrder(px, py, pz, n, mid, half, order);
+}
 
 /// Sources with the per-particle constants of the kernel precomputed (SoA).
 struct PreparedSources {

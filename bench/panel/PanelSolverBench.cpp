@@ -1,13 +1,17 @@
 // Panel-solve timings (issue 3): assembly, LU factorisation and re-solve for closed bodies of
-// 1200 and 5000 panels, plus a deformed-body GMRES solve preconditioned by the old LU.
+// 1200 and 5000 panels, plus a deformed-body GMRES solve preconditioned by the old LU; and the
+// solved panels' velocity + gradient at wake-like points near the surface (what the particles
+// need every stage of a coupled run).
 // Run: OMP_NUM_THREADS=<n> build/<dir>/bench/panel/mantafsi_panel_bench
 
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include "PanelTestMeshes.hpp"
+#include "mantafsi/panel/PanelField.hpp"
 #include "mantafsi/panel/PanelSolver.hpp"
 
 namespace mantafsi::panel {
@@ -95,6 +99,36 @@ void BM_DeformedGmresSolve(benchmark::State& state) {
     state.counters["factorizations"] = solver.factorizationCount();
 }
 
+// Velocity + gradient of the solved 1200-panel body at 4000 points 2-30 % of the semi-axes off
+// its surface: most panels are within the exact formulas' reach of the nearest points.
+void BM_FieldNearSurface(benchmark::State& state) {
+    const auto mesh = benchMesh(1200);
+    PanelSolver solver(mesh, steadyOptions());
+    solver.solve(uniformFlow());
+    const PanelField field = solver.field();
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<Real> u(-1.0, 1.0);
+    std::uniform_real_distribution<Real> lift(1.02, 1.3);
+    std::vector<Vec3> points;
+    while (points.size() < 4000) {
+        const Vec3 d{u(rng), u(rng), u(rng)};
+        const Real r = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+        if (r > 1.0 || r < 1e-3) {
+            continue;
+        }
+        const Real s = lift(rng) / r;
+        points.push_back({1.5 * d.x * s, 1.0 * d.y * s, 0.6 * d.z * s});
+    }
+    std::vector<Vec3> velocity(points.size());
+    std::vector<VelocityGradient> gradient(points.size());
+    for (auto _ : state) {
+        field.velocityGradient(points, velocity, gradient);
+        benchmark::DoNotOptimize(gradient.data());
+    }
+    state.counters["points_per_s"] = benchmark::Counter(
+        static_cast<double>(points.size() * state.iterations()), benchmark::Counter::kIsRate);
+}
+
 BENCHMARK(BM_FirstSolve)->Arg(1200)->Arg(5000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RigidResolve)->Arg(1200)->Arg(5000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DeformedGmresSolve)
@@ -102,6 +136,7 @@ BENCHMARK(BM_DeformedGmresSolve)
     ->Arg(5000)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+BENCHMARK(BM_FieldNearSurface)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 
 }  // namespace
 }  // namespace mantafsi::panel

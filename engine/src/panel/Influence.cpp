@@ -142,27 +142,51 @@ struct SegmentAt {
     Real l1 = 0.0, l2 = 0.0, n = 0.0, den = 0.0;
 };
 
-SegmentAt segmentAt(const Vec3& A, const Vec3& B, const Vec3& P, Real coreRadius) {
+/// P − X for a panel node X, its length and direction: shared by the two edges that meet at X
+/// (the near-field formulas cost mostly these square roots and divisions).
+struct NodeAt {
+    Vec3 r, h;  ///< P − X, (P − X)/|P − X| (zero when P = X).
+    Real l = 0.0;
+};
+
+NodeAt nodeAt(const Vec3& X, const Vec3& P) {
+    NodeAt a;
+    a.r = P - X;
+    a.l = norm(a.r);
+    if (a.l != 0.0) {
+        a.h = a.r / a.l;
+    }
+    return a;
+}
+
+/// The filament A → B from P, with P − A and P − B given as nodes a and b.
+SegmentAt segmentAt(const Vec3& A,
+                    const Vec3& B,
+                    const NodeAt& a,
+                    const NodeAt& b,
+                    Real coreRadius) {
     SegmentAt s;
-    const Vec3 r1 = P - A;
-    const Vec3 r2 = P - B;
     s.r0 = B - A;
-    s.l1 = norm(r1);
-    s.l2 = norm(r2);
+    s.l1 = a.l;
+    s.l2 = b.l;
     const Real len2 = norm2(s.r0);
     if (s.l1 == 0.0 || s.l2 == 0.0 || len2 == 0.0) {
         return s;
     }
     s.valid = true;
-    s.c = cross(r1, r2);
+    s.c = cross(a.r, b.r);
     // A floor of 1e-10 segment lengths keeps points on the filament's line finite (there the
     // exact value is zero off the segment and the cross product vanishes).
     const Real floor2 = 1e-20 * len2;
     s.den = norm2(s.c) + (coreRadius * coreRadius + floor2) * len2;
-    s.h1 = r1 / s.l1;
-    s.h2 = r2 / s.l2;
+    s.h1 = a.h;
+    s.h2 = b.h;
     s.n = dot(s.r0, s.h1 - s.h2);
     return s;
+}
+
+SegmentAt segmentAt(const Vec3& A, const Vec3& B, const Vec3& P, Real coreRadius) {
+    return segmentAt(A, B, nodeAt(A, P), nodeAt(B, P), coreRadius);
 }
 
 /// Edge e of a source panel's projected polygon seen from P: its term t ln((r_i + r_j + d) /
@@ -173,7 +197,12 @@ struct SourceEdgeAt {
     Real ri = 0.0, rj = 0.0, len = 0.0, den = 0.0;
 };
 
-SourceEdgeAt sourceEdgeAt(const PanelShape& panel, int e, int ne, const Vec3& P) {
+/// Edge e → e + 1 of the projected polygon, with P − q_i and P − q_j given as nodes.
+SourceEdgeAt sourceEdgeAt(const PanelShape& panel,
+                          int e,
+                          int ne,
+                          const NodeAt& a,
+                          const NodeAt& b) {
     SourceEdgeAt s;
     const Vec3& qi = panel.projected[e];
     const Vec3& qj = panel.projected[(e + 1) % ne];
@@ -182,71 +211,23 @@ SourceEdgeAt sourceEdgeAt(const PanelShape& panel, int e, int ne, const Vec3& P)
     if (s.len <= kDegenerateEdge * panel.diameter) {
         return s;
     }
-    s.di = P - qi;
-    s.dj = P - qj;
-    s.ri = norm(s.di);
-    s.rj = norm(s.dj);
+    s.di = a.r;
+    s.dj = b.r;
+    s.ri = a.l;
+    s.rj = b.l;
     s.den = s.ri + s.rj - s.len;
     s.valid = s.den > 0.0;
     s.t = cross(edge / s.len, panel.normal);
     return s;
 }
 
-}  // namespace
-
-Vec3 sourceVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio) {
-    const Vec3 r = P - panel.centroid;
-    const Real d2 = norm2(r);
-    if (d2 > farFieldRatio * farFieldRatio * panel.diameter * panel.diameter) {
-        return pointSourceDoublet4Pi(r, panel.area, Vec3{}) * kInv4Pi;
-    }
-    // In-plane part: (1/4π) Σ_e ν_e ln((r_i + r_j + d)/(r_i + r_j − d)) (divergence theorem on
-    // ∇(1/r)); normal part: Ω / 4π (Hess & Smith 1967; Katz & Plotkin 2001, §10.4.1).
-    const Vec3& n = panel.normal;
-    const int ne = edgeCount(panel);
-    Vec3 u{};
-    for (int e = 0; e < ne; ++e) {
-        const SourceEdgeAt s = sourceEdgeAt(panel, e, ne, P);
-        if (s.valid) {
-            u += s.t * std::log((s.ri + s.rj + s.len) / s.den);
-        }
-    }
-    u += n * polygonSolidAngle(panel.projected, panel.triangle, P);
-    return u * kInv4Pi;
-}
-
-Vec3 segmentVelocity(const Vec3& A, const Vec3& B, const Vec3& P, Real coreRadius) {
-    const SegmentAt s = segmentAt(A, B, P, coreRadius);
-    if (!s.valid) {
-        return {};
-    }
-    return s.c * (kInv4Pi * s.n / s.den);
-}
-
-Vec3 doubletVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio, Real coreRadius) {
-    const Vec3 r = P - panel.centroid;
-    const Real d2 = norm2(r);
-    if (d2 > farFieldRatio * farFieldRatio * panel.diameter * panel.diameter) {
-        // ∇[A n·r / (4π r³)] = A/(4π) [n / r³ − 3 (n·r) r / r⁵].
-        return pointSourceDoublet4Pi(r, 0.0, panel.normal * panel.area) * kInv4Pi;
-    }
-    // Equivalent vortex ring: circulation −μ along p0 → p1 → p2 → p3 (see the header).
-    const int ne = edgeCount(panel);
-    Vec3 u{};
-    for (int e = 0; e < ne; ++e) {
-        u -= segmentVelocity(panel.node[e], panel.node[(e + 1) % ne], P, coreRadius);
-    }
-    return u;
-}
-
-void segmentVelocityGradient(const Vec3& A, const Vec3& B, const Vec3& P, Real coreRadius, Vec3& u,
-                             VelocityGradient& g) {
+/// segmentVelocityGradient of a prepared filament.
+void segmentVelocityGradient(const SegmentAt& s, Vec3& u, VelocityGradient& g) {
     // u = c k with c = r1 × r2, k = N / (4π D), N = r0·(r1/l1 − r2/l2), D = |c|² + δ'²|r0|²;
     // ∂c/∂P_m = r0 × e_m, ∂N/∂P_m = (r0 − (r0·r̂1) r̂1)_m / l1 − (r0 − (r0·r̂2) r̂2)_m / l2,
     // ∂D/∂P_m = 2 (c × r0)_m.
     u = {};
     g = {};
-    const SegmentAt s = segmentAt(A, B, P, coreRadius);
     if (!s.valid) {
         return;
     }
@@ -270,14 +251,88 @@ void segmentVelocityGradient(const Vec3& A, const Vec3& B, const Vec3& P, Real c
     }
 }
 
+/// Velocity of the filament A → B of a prepared segment (segmentVelocity).
+Vec3 segmentVelocity(const SegmentAt& s) {
+    if (!s.valid) {
+        return {};
+    }
+    return s.c * (kInv4Pi * s.n / s.den);
+}
+
+/// Nodes of up to four corners seen from P.
+struct CornersAt {
+    NodeAt at[4];
+    CornersAt(const Vec3* corners, int ne, const Vec3& P) {
+        for (int e = 0; e < ne; ++e) {
+            at[e] = nodeAt(corners[e], P);
+        }
+    }
+};
+
+}  // namespace
+
+Vec3 sourceVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio) {
+    const Vec3 r = P - panel.centroid;
+    const Real d2 = norm2(r);
+    if (d2 > farFieldRatio * farFieldRatio * panel.diameter * panel.diameter) {
+        return pointSourceDoublet4Pi(r, panel.area, Vec3{}) * kInv4Pi;
+    }
+    // In-plane part: (1/4π) Σ_e ν_e ln((r_i + r_j + d)/(r_i + r_j − d)) (divergence theorem on
+    // ∇(1/r)); normal part: Ω / 4π (Hess & Smith 1967; Katz & Plotkin 2001, §10.4.1).
+    const Vec3& n = panel.normal;
+    const int ne = edgeCount(panel);
+    const CornersAt q(panel.projected.data(), ne, P);
+    Vec3 u{};
+    for (int e = 0; e < ne; ++e) {
+        const SourceEdgeAt s = sourceEdgeAt(panel, e, ne, q.at[e], q.at[(e + 1) % ne]);
+        if (s.valid) {
+            u += s.t * std::log((s.ri + s.rj + s.len) / s.den);
+        }
+    }
+    u += n * polygonSolidAngle(panel.projected, panel.triangle, P);
+    return u * kInv4Pi;
+}
+
+Vec3 segmentVelocity(const Vec3& A, const Vec3& B, const Vec3& P, Real coreRadius) {
+    return segmentVelocity(segmentAt(A, B, P, coreRadius));
+}
+
+Vec3 doubletVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio, Real coreRadius) {
+    const Vec3 r = P - panel.centroid;
+    const Real d2 = norm2(r);
+    if (d2 > farFieldRatio * farFieldRatio * panel.diameter * panel.diameter) {
+        // ∇[A n·r / (4π r³)] = A/(4π) [n / r³ − 3 (n·r) r / r⁵].
+        return pointSourceDoublet4Pi(r, 0.0, panel.normal * panel.area) * kInv4Pi;
+    }
+    // Equivalent vortex ring: circulation −μ along p0 → p1 → p2 → p3 (see the header).
+    const int ne = edgeCount(panel);
+    const CornersAt c(panel.node.data(), ne, P);
+    Vec3 u{};
+    for (int e = 0; e < ne; ++e) {
+        const int f = (e + 1) % ne;
+        u -= segmentVelocity(segmentAt(panel.node[e], panel.node[f], c.at[e], c.at[f], coreRadius));
+    }
+    return u;
+}
+
+void segmentVelocityGradient(const Vec3& A,
+                             const Vec3& B,
+                             const Vec3& P,
+                             Real coreRadius,
+                             Vec3& u,
+                             VelocityGradient& g) {
+    segmentVelocityGradient(segmentAt(A, B, P, coreRadius), u, g);
+}
+
 void sourceVelocityGradient(const PanelShape& panel, const Vec3& P, Vec3& u, VelocityGradient& g) {
     // d/dP of ln((S + d)/(S − d)), S = r_i + r_j: −2d / (S² − d²) (r̂_i + r̂_j).
     u = {};
     g = {};
     const Vec3& n = panel.normal;
     const int ne = edgeCount(panel);
+    const CornersAt q(panel.projected.data(), ne, P);
     for (int e = 0; e < ne; ++e) {
-        const SourceEdgeAt s = sourceEdgeAt(panel, e, ne, P);
+        const SourceEdgeAt s = sourceEdgeAt(panel, e, ne, q.at[e], q.at[(e + 1) % ne]);
         if (!s.valid) {
             continue;
         }
@@ -295,7 +350,9 @@ void sourceVelocityGradient(const PanelShape& panel, const Vec3& P, Vec3& u, Vel
     // vortex ring's −Σ segmentVelocity (doubletVelocity()): ∇Ω = −4π Σ_e segmentVelocity.
     Vec3 dOmega{};
     for (int e = 0; e < ne; ++e) {
-        dOmega -= segmentVelocity(panel.projected[e], panel.projected[(e + 1) % ne], P, 0.0);
+        const int f = (e + 1) % ne;
+        dOmega -= segmentVelocity(
+            segmentAt(panel.projected[e], panel.projected[f], q.at[e], q.at[f], 0.0));
     }
     dOmega = dOmega * (4.0 * std::numbers::pi);
     for (int i = 0; i < 3; ++i) {
@@ -309,15 +366,21 @@ void sourceVelocityGradient(const PanelShape& panel, const Vec3& P, Vec3& u, Vel
     }
 }
 
-void doubletVelocityGradient(const PanelShape& panel, const Vec3& P, Real coreRadius, Vec3& u,
+void doubletVelocityGradient(const PanelShape& panel,
+                             const Vec3& P,
+                             Real coreRadius,
+                             Vec3& u,
                              VelocityGradient& g) {
     u = {};
     g = {};
     const int ne = edgeCount(panel);
+    const CornersAt c(panel.node.data(), ne, P);
     for (int e = 0; e < ne; ++e) {
+        const int f = (e + 1) % ne;
         Vec3 us{};
         VelocityGradient gs{};
-        segmentVelocityGradient(panel.node[e], panel.node[(e + 1) % ne], P, coreRadius, us, gs);
+        segmentVelocityGradient(
+            segmentAt(panel.node[e], panel.node[f], c.at[e], c.at[f], coreRadius), us, gs);
         u -= us;
         for (std::size_t i = 0; i < 9; ++i) {
             g[i] -= gs[i];

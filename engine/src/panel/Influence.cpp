@@ -71,7 +71,31 @@ PanelShape makePanelShape(const Vec3& p0, const Vec3& p1, const Vec3& p2, const 
         warp = std::max(warp, norm(s.node[i] - s.projected[i]));
     }
     s.planar = warp <= 1e-12 * s.diameter;
+    // Bilinear map of the projected corners on [-1, 1]²; the weights are scaled to the panel's
+    // area so the Gauss and point tiers carry the same total strength.
+    const auto& q = s.projected;
+    const Real g = 1.0 / std::sqrt(3.0);
+    const Real xi[4] = {-g, g, g, -g};
+    const Real eta[4] = {-g, -g, g, g};
+    Real total = 0.0;
+    for (int k = 0; k < 4; ++k) {
+        const Real a = 1.0 - xi[k], b = 1.0 + xi[k], c = 1.0 - eta[k], d = 1.0 + eta[k];
+        s.gaussPoint[k] =
+            (q[0] * (a * c) + q[1] * (b * c) + q[2] * (b * d) + q[3] * (a * d)) * 0.25;
+        const Vec3 dXi = (q[1] * c + q[2] * d - q[0] * c - q[3] * d) * 0.25;
+        const Vec3 dEta = (q[2] * b + q[3] * a - q[0] * a - q[1] * b) * 0.25;
+        s.gaussWeight[k] = norm(cross(dXi, dEta));
+        total += s.gaussWeight[k];
+    }
+    for (Real& w : s.gaussWeight) {
+        w = total > 0.0 ? w * s.area / total : 0.25 * s.area;
+    }
     return s;
+}
+
+bool inQuadratureBand(const PanelShape& panel, Real d2, Real farFieldRatio) {
+    const Real r = kQuadratureFraction * farFieldRatio * panel.diameter;
+    return d2 > r * r;
 }
 
 Real doubletPotential(const PanelShape& panel, const Vec3& P, Real farFieldRatio) {
@@ -277,6 +301,13 @@ Vec3 sourceVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio) 
     if (d2 > farFieldRatio * farFieldRatio * panel.diameter * panel.diameter) {
         return pointSourceDoublet4Pi(r, panel.area, Vec3{}) * kInv4Pi;
     }
+    if (inQuadratureBand(panel, d2, farFieldRatio)) {
+        Vec3 u{};
+        for (int k = 0; k < 4; ++k) {
+            u += pointSourceDoublet4Pi(P - panel.gaussPoint[k], panel.gaussWeight[k], Vec3{});
+        }
+        return u * kInv4Pi;
+    }
     // In-plane part: (1/4π) Σ_e ν_e ln((r_i + r_j + d)/(r_i + r_j − d)) (divergence theorem on
     // ∇(1/r)); normal part: Ω / 4π (Hess & Smith 1967; Katz & Plotkin 2001, §10.4.1).
     const Vec3& n = panel.normal;
@@ -303,6 +334,14 @@ Vec3 doubletVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio,
     if (d2 > farFieldRatio * farFieldRatio * panel.diameter * panel.diameter) {
         // ∇[A n·r / (4π r³)] = A/(4π) [n / r³ − 3 (n·r) r / r⁵].
         return pointSourceDoublet4Pi(r, 0.0, panel.normal * panel.area) * kInv4Pi;
+    }
+    if (inQuadratureBand(panel, d2, farFieldRatio)) {
+        Vec3 u{};
+        for (int k = 0; k < 4; ++k) {
+            u += pointSourceDoublet4Pi(P - panel.gaussPoint[k], 0.0,
+                                       panel.normal * panel.gaussWeight[k]);
+        }
+        return u * kInv4Pi;
     }
     // Equivalent vortex ring: circulation −μ along p0 → p1 → p2 → p3 (see the header).
     const int ne = edgeCount(panel);

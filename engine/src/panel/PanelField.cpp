@@ -30,13 +30,16 @@ void bisect(std::vector<int>& index, int begin, int end, const std::vector<Vec3>
         }
     }
     const Vec3 extent = hi - lo;
-    const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
+    const int axis =
+        extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
     // Split on a multiple of the block size so that only the last block can be partial.
     const int half = begin + ((end - begin + 1) / 2 + kBlockSize - 1) / kBlockSize * kBlockSize;
     const int mid = std::min(half, end);
-    std::nth_element(index.begin() + begin, index.begin() + mid, index.begin() + end, [&](int a, int b) {
-        return centroids[static_cast<std::size_t>(a)][axis] < centroids[static_cast<std::size_t>(b)][axis];
-    });
+    std::nth_element(index.begin() + begin, index.begin() + mid, index.begin() + end,
+                     [&](int a, int b) {
+                         return centroids[static_cast<std::size_t>(a)][axis] <
+                                centroids[static_cast<std::size_t>(b)][axis];
+                     });
     bisect(index, begin, mid, centroids);
     bisect(index, mid, end, centroids);
 }
@@ -49,7 +52,8 @@ struct PointGradient {
     Real u[3];
     Real g[6];
 };
-inline PointGradient pointSourceDoubletGradient4Pi(Real rx, Real ry, Real rz, Real q, Real mx, Real my, Real mz) {
+inline PointGradient
+pointSourceDoubletGradient4Pi(Real rx, Real ry, Real rz, Real q, Real mx, Real my, Real mz) {
     const Real inv = 1.0 / std::sqrt(rx * rx + ry * ry + rz * rz);
     const Real inv2 = inv * inv;
     const Real inv3 = inv * inv2;
@@ -65,7 +69,10 @@ inline PointGradient pointSourceDoubletGradient4Pi(Real rx, Real ry, Real rz, Re
 
 }  // namespace
 
-PanelField::PanelField(std::vector<Element> elements, bool mirrorImage, Real farFieldRatio, Real coreRadius)
+PanelField::PanelField(std::vector<Element> elements,
+                       bool mirrorImage,
+                       Real farFieldRatio,
+                       Real coreRadius)
     : mirror_(mirrorImage), farFieldRatio_(farFieldRatio), coreRadius_(coreRadius) {
     MANTAFSI_ASSERT(farFieldRatio > 0.0, "farFieldRatio = " << farFieldRatio);
     const int n = static_cast<int>(elements.size());
@@ -115,8 +122,22 @@ PanelField::PanelField(std::vector<Element> elements, bool mirrorImage, Real far
 /// Adds panel j's point-formula velocity (and with kGradient its gradient's six sums) at
 /// offset (rx, ry, rz).
 template <bool kGradient>
-inline void addPointTerm(Real rx, Real ry, Real rz, Real q, Real mx, Real my, Real mz, Real& ux, Real& uy, Real& uz,
-                         Real& g00, Real& g01, Real& g02, Real& g11, Real& g12, Real& g22) {
+inline void addPointTerm(Real rx,
+                         Real ry,
+                         Real rz,
+                         Real q,
+                         Real mx,
+                         Real my,
+                         Real mz,
+                         Real& ux,
+                         Real& uy,
+                         Real& uz,
+                         Real& g00,
+                         Real& g01,
+                         Real& g02,
+                         Real& g11,
+                         Real& g12,
+                         Real& g22) {
     if constexpr (kGradient) {
         const PointGradient t = pointSourceDoubletGradient4Pi(rx, ry, rz, q, mx, my, mz);
         ux += t.u[0];
@@ -162,17 +183,30 @@ Vec3 PanelField::sum(const Vec3& x, VelocityGradient& g) const {
             // Every panel of the block is in its far field: one vectorised loop.
 #pragma omp simd reduction(+ : ux, uy, uz, g00, g01, g02, g11, g12, g22)
             for (int j = block.begin; j < block.end; ++j) {
-                addPointTerm<kGradient>(x.x - cx[j], x.y - cy[j], x.z - cz[j], q[j], mx[j], my[j], mz[j], ux, uy, uz,
-                                        g00, g01, g02, g11, g12, g22);
+                addPointTerm<kGradient>(x.x - cx[j], x.y - cy[j], x.z - cz[j], q[j], mx[j], my[j],
+                                        mz[j], ux, uy, uz, g00, g01, g02, g11, g12, g22);
             }
             continue;
         }
         for (int j = block.begin; j < block.end; ++j) {
             const auto k = static_cast<std::size_t>(j);
             const Vec3 r{x.x - cx[j], x.y - cy[j], x.z - cz[j]};
-            if (norm2(r) > near2_[k]) {
-                addPointTerm<kGradient>(r.x, r.y, r.z, q[j], mx[j], my[j], mz[j], ux, uy, uz, g00, g01, g02, g11, g12,
-                                        g22);
+            const Real d2 = norm2(r);
+            if (d2 > near2_[k]) {
+                addPointTerm<kGradient>(r.x, r.y, r.z, q[j], mx[j], my[j], mz[j], ux, uy, uz, g00,
+                                        g01, g02, g11, g12, g22);
+                continue;
+            }
+            const PanelShape& shape = shapes_[k];
+            if (inQuadratureBand(shape, d2, farFieldRatio_)) {
+                for (std::size_t p = 0; p < 4; ++p) {
+                    const Vec3 rg = x - shape.gaussPoint[p];
+                    const Real w = shape.gaussWeight[p];
+                    addPointTerm<kGradient>(
+                        rg.x, rg.y, rg.z, sigma_[k] * w, mu_[k] * w * shape.normal.x,
+                        mu_[k] * w * shape.normal.y, mu_[k] * w * shape.normal.z, ux, uy, uz, g00,
+                        g01, g02, g11, g12, g22);
+                }
                 continue;
             }
             // The source's velocity is log-singular on its edges: doublet-only (wake) panels skip
@@ -209,7 +243,9 @@ Vec3 PanelField::sum(const Vec3& x, VelocityGradient& g) const {
     return Vec3{ux, uy, uz} * kInv4Pi + exact;
 }
 
-void PanelField::velocityGradientAt(const Vec3& x, Vec3& velocity, VelocityGradient& gradient) const {
+void PanelField::velocityGradientAt(const Vec3& x,
+                                    Vec3& velocity,
+                                    VelocityGradient& gradient) const {
     velocity = sum<true>(x, gradient);
     if (mirror_) {
         // The image field M u(M x), M = diag(1, -1, 1): its gradient is M G(M x) M.
@@ -218,16 +254,19 @@ void PanelField::velocityGradientAt(const Vec3& x, Vec3& velocity, VelocityGradi
         for (int i = 0; i < 3; ++i) {
             for (int k = 0; k < 3; ++k) {
                 const Real sign = (i == 1) != (k == 1) ? -1.0 : 1.0;
-                gradient[static_cast<std::size_t>(3 * i + k)] += sign * gi[static_cast<std::size_t>(3 * i + k)];
+                gradient[static_cast<std::size_t>(3 * i + k)] +=
+                    sign * gi[static_cast<std::size_t>(3 * i + k)];
             }
         }
     }
 }
 
-void PanelField::velocityGradient(std::span<const Vec3> points, std::span<Vec3> velocity,
+void PanelField::velocityGradient(std::span<const Vec3> points,
+                                  std::span<Vec3> velocity,
                                   std::span<VelocityGradient> gradient) const {
     MANTAFSI_ASSERT(points.size() == velocity.size() && points.size() == gradient.size(),
-                    "points " << points.size() << " velocity " << velocity.size() << " gradient " << gradient.size());
+                    "points " << points.size() << " velocity " << velocity.size() << " gradient "
+                              << gradient.size());
     const auto np = static_cast<long>(points.size());
 #pragma omp parallel for schedule(dynamic, 16)
     for (long k = 0; k < np; ++k) {

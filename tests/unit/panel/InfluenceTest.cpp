@@ -122,6 +122,45 @@ TEST(PanelInfluence, FarFieldFormulaMatchesExactAtLargeDistance) {
     }
 }
 
+TEST(PanelInfluence, GaussPointTierMatchesExactVelocities) {
+    // Inside the far field (5 diameters) the velocities come from the 2 x 2 Gauss points beyond
+    // half of it. Required: at least as accurate as the point formulas where they take over
+    // (1 % at 5 diameters, FarFieldFormulaMatchesExactAtLargeDistance), with half of that as the
+    // bound, and an error falling at least as (D / r)^3 across the band. Measured: 8.0e-4 at 2.55
+    // diameters for the skewed quad, 3.5e-3 for the triangle (its collapsed Gauss points).
+    constexpr Real kRatio = 5.0;
+    constexpr Real kTolerance = 5e-3;
+    constexpr Real kNear = 2.55;
+    constexpr Real kFar = 4.9;
+    for (const PanelShape& p :
+         {tiltedQuad(), makePanelShape({0, 0, 0}, {1, 0, 0}, {0.3, 0.8, 0}, {0.3, 0.8, 0})}) {
+        Real sum = 0.0;
+        for (Real w : p.gaussWeight)
+            sum += w;
+        EXPECT_NEAR(sum, p.area, 1e-14 * p.area);
+        Real worst[2] = {0.0, 0.0};
+        for (int k = 0; k < 2; ++k) {
+            const Real dist = k == 0 ? kNear : kFar;
+            for (const Vec3 dir :
+                 {Vec3{0.3, 0.5, 0.8}, Vec3{1.0, -0.2, 0.1}, Vec3{-0.4, 0.9, -0.3}}) {
+                const Vec3 P = p.centroid + normalized(dir) * (dist * p.diameter);
+                ASSERT_TRUE(inQuadratureBand(p, norm2(P - p.centroid), kRatio));
+                const Vec3 se = sourceVelocity(p, P, kExactOnly);
+                const Vec3 de = doubletVelocity(p, P, kExactOnly, 0.0);
+                const Real es = norm(sourceVelocity(p, P, kRatio) - se) / norm(se);
+                const Real ed = norm(doubletVelocity(p, P, kRatio, 0.0) - de) / norm(de);
+                worst[k] = std::max({worst[k], es, ed});
+            }
+        }
+        std::printf(
+            "Gauss-point tier (triangle %d): worst relative velocity error %.2e at %.2f "
+            "diameters, %.2e at %.2f\n",
+            p.triangle ? 1 : 0, worst[0], kNear, worst[1], kFar);
+        EXPECT_LT(worst[0], kTolerance);
+        EXPECT_LT(worst[1], worst[0] * std::pow(kNear / kFar, 3.0));
+    }
+}
+
 TEST(PanelInfluence, ClosedBodyDoubletsSumToMinusOneInsideAndZeroOutside) {
     const auto mesh = testing::ellipsoid(1.0, 0.8, 0.6, 12, 16);
     std::vector<PanelShape> shapes;

@@ -29,7 +29,8 @@ std::vector<PanelField::Element> sheetWithWake(std::mt19937& rng) {
     for (int i = 0; i < 15; ++i) {
         for (int j = 0; j < 8; ++j) {
             PanelField::Element e;
-            e.shape = makePanelShape(node(i, j), node(i + 1, j), node(i + 1, j + 1), node(i, j + 1));
+            e.shape =
+                makePanelShape(node(i, j), node(i + 1, j), node(i + 1, j + 1), node(i, j + 1));
             e.sigma = i < 12 ? strength(rng) : 0.0;
             e.mu = strength(rng);
             out.push_back(e);
@@ -39,7 +40,10 @@ std::vector<PanelField::Element> sheetWithWake(std::mt19937& rng) {
 }
 
 /// The reference: every panel through the influence functions, images included.
-Vec3 directSum(const std::vector<PanelField::Element>& elements, const Vec3& x, Real ratio, Real core) {
+Vec3 directSum(const std::vector<PanelField::Element>& elements,
+               const Vec3& x,
+               Real ratio,
+               Real core) {
     Vec3 u{};
     Vec3 ui{};
     for (const auto& e : elements) {
@@ -65,7 +69,8 @@ TEST(PanelField, VelocityEqualsThePanelByPanelSumNearAndFar) {
     std::vector<Vec3> points;
     for (int k = 0; k < 300; ++k) {
         const Real scale = k < 100 ? 0.2 : (k < 200 ? 0.6 : 4.0);
-        points.push_back({scale * (u01(rng) - 0.3), scale * (u01(rng) - 0.2), scale * (u01(rng) - 0.5) * 0.3});
+        points.push_back(
+            {scale * (u01(rng) - 0.3), scale * (u01(rng) - 0.2), scale * (u01(rng) - 0.5) * 0.3});
     }
     std::vector<Vec3> fast(points.size());
     field.velocity(points, fast);
@@ -117,8 +122,13 @@ TEST(PanelField, GradientIsTheDerivativeOfTheVelocityNearAndFar) {
     const PanelField far(elements, true, 5.0, 1e-4);
     Real worstNear = 0.0;
     Real worstFar = 0.0;
+    Real worstBand = 0.0;
     for (int k = 0; k < 40; ++k) {
-        const Vec3 xn{0.16 * u01(rng) - 0.005, 0.14 * u01(rng) - 0.03, (k % 2 ? 0.008 : 0.015) + 0.03 * u01(rng)};
+        // 3-4.5 panel diameters above the sheet: its nearest panels in the Gauss-point tier.
+        const Vec3 xb{0.14 * u01(rng), 0.03 + 0.08 * u01(rng), 0.05 + 0.02 * u01(rng)};
+        worstBand = std::max(worstBand, gradientMismatch(far, xb, kH));
+        const Vec3 xn{0.16 * u01(rng) - 0.005, 0.14 * u01(rng) - 0.03,
+                      (k % 2 ? 0.008 : 0.015) + 0.03 * u01(rng)};
         worstNear = std::max(worstNear, gradientMismatch(exact, xn, kH));
         const Vec3 xf{2.0 * u01(rng) - 1.0 + 1.5, 2.0 * u01(rng) - 1.0, 2.0 * u01(rng) + 0.8};
         worstFar = std::max(worstFar, gradientMismatch(far, xf, kH));
@@ -128,11 +138,15 @@ TEST(PanelField, GradientIsTheDerivativeOfTheVelocityNearAndFar) {
         far.velocityGradientAt(xf, u, g);
         const Real gs = std::abs(g[0]) + std::abs(g[4]) + std::abs(g[8]) + std::abs(g[1]);
         EXPECT_LT(std::abs(g[0] + g[4] + g[8]), 1e-12 * gs);
-        EXPECT_LT(std::abs(g[1] - g[3]) + std::abs(g[2] - g[6]) + std::abs(g[5] - g[7]), 1e-12 * gs);
+        EXPECT_LT(std::abs(g[1] - g[3]) + std::abs(g[2] - g[6]) + std::abs(g[5] - g[7]),
+                  1e-12 * gs);
     }
-    std::printf("PanelField gradient against differences of the velocity: near %.2e, far %.2e\n",
-                worstNear, worstFar);
+    std::printf(
+        "PanelField gradient against differences of the velocity: near %.2e, band %.2e, far "
+        "%.2e\n",
+        worstNear, worstBand, worstFar);
     EXPECT_LT(worstNear, kTol);
+    EXPECT_LT(worstBand, kTol);
     EXPECT_LT(worstFar, kTol);
     // The batch call gives the single-point values.
     std::vector<Vec3> pts{{0.05, 0.07, 0.02}, {0.3, -0.2, 0.1}, {3.0, 1.0, 2.0}};
@@ -144,7 +158,8 @@ TEST(PanelField, GradientIsTheDerivativeOfTheVelocityNearAndFar) {
         std::array<Real, 9> g{};
         far.velocityGradientAt(pts[k], u, g);
         EXPECT_EQ(norm(u - vel[k]), 0.0);
-        for (std::size_t i = 0; i < 9; ++i) EXPECT_EQ(g[i], grad[k][i]);
+        for (std::size_t i = 0; i < 9; ++i)
+            EXPECT_EQ(g[i], grad[k][i]);
     }
 }
 

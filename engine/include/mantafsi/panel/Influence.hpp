@@ -27,19 +27,30 @@
 /// - Far field: beyond `farFieldRatio` panel diameters from the centroid a panel acts as a point
 ///   source (strength σA) and a point doublet (moment μAn). At 5 diameters the relative error
 ///   of that approximation is below about 1e-3 (quadrupole term ∝ (D / 2r)²).
+/// - Velocities only (not the potentials of the solve): between kQuadratureFraction ×
+///   `farFieldRatio` and `farFieldRatio` diameters a panel is four point sources / doublets at
+///   the 2 × 2 Gauss points of its projected polygon (error ∝ (D / 2r)⁴, 2e-3 at 2.5 diameters,
+///   tested), a tenth of the exact formulas' cost: the particles of a coupled run sit mostly in
+///   that band of the trailing-edge panels.
 namespace mantafsi::panel {
 
 /// Geometry of one panel, precomputed once per configuration (all in m, inertial frame).
 struct PanelShape {
-    std::array<Vec3, 4> node{};       ///< Actual corner nodes, m.
-    std::array<Vec3, 4> projected{};  ///< Corners projected onto the mean plane, m.
-    Vec3 centroid{};                  ///< Area centroid (collocation point), m.
-    Vec3 normal{};                    ///< Unit outward normal.
-    Real area = 0.0;                  ///< Panel area |(p2 − p0) × (p3 − p1)| / 2, m².
-    Real diameter = 0.0;              ///< Largest corner-to-corner distance, m.
-    bool triangle = false;            ///< True when p3 == p2.
-    bool planar = false;              ///< Corners within 1e-12 diameters of the mean plane.
+    std::array<Vec3, 4> node{};         ///< Actual corner nodes, m.
+    std::array<Vec3, 4> projected{};    ///< Corners projected onto the mean plane, m.
+    Vec3 centroid{};                    ///< Area centroid (collocation point), m.
+    Vec3 normal{};                      ///< Unit outward normal.
+    Real area = 0.0;                    ///< Panel area |(p2 − p0) × (p3 − p1)| / 2, m².
+    Real diameter = 0.0;                ///< Largest corner-to-corner distance, m.
+    bool triangle = false;              ///< True when p3 == p2.
+    bool planar = false;                ///< Corners within 1e-12 diameters of the mean plane.
+    std::array<Vec3, 4> gaussPoint{};   ///< 2 × 2 Gauss points of the projected polygon, m.
+    std::array<Real, 4> gaussWeight{};  ///< Their area weights (sum = area), m².
 };
+
+/// Fraction of the far-field ratio inside which the velocities use the exact formulas rather
+/// than the 2 × 2 Gauss points (see the header comment).
+inline constexpr Real kQuadratureFraction = 0.5;
 
 /// 1/(4π), the Green's function factor of every influence formula.
 inline constexpr Real kInv4Pi = 0.25 / std::numbers::pi;
@@ -65,6 +76,10 @@ inline constexpr Real kExactOnly = std::numeric_limits<Real>::infinity();
 
 /// Builds the geometry of the panel with nodes p0..p3 (p3 == p2 for a triangle).
 PanelShape makePanelShape(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3);
+
+/// Whether a point at squared distance d2 (m²) from the centroid, inside the far field, is far
+/// enough for the velocities' Gauss tier.
+bool inQuadratureBand(const PanelShape& panel, Real d2, Real farFieldRatio);
 
 /// Potentials per unit strength at point P (m): source coefficient in m (φ in m²/s per σ in
 /// m/s) and doublet coefficient (dimensionless per unit μ). Exact inside `farFieldRatio`
@@ -96,7 +111,11 @@ Vec3 segmentVelocity(const Vec3& A, const Vec3& B, const Vec3& P, Real coreRadiu
 using VelocityGradient = std::array<Real, 9>;
 
 /// segmentVelocity() and its gradient in P, analytic.
-void segmentVelocityGradient(const Vec3& A, const Vec3& B, const Vec3& P, Real coreRadius, Vec3& u,
+void segmentVelocityGradient(const Vec3& A,
+                             const Vec3& B,
+                             const Vec3& P,
+                             Real coreRadius,
+                             Vec3& u,
                              VelocityGradient& g);
 
 /// sourceVelocity() with the exact formulas (no far-field switch) and its gradient in P, analytic
@@ -104,7 +123,10 @@ void segmentVelocityGradient(const Vec3& A, const Vec3& B, const Vec3& P, Real c
 void sourceVelocityGradient(const PanelShape& panel, const Vec3& P, Vec3& u, VelocityGradient& g);
 
 /// doubletVelocity() with the exact formulas (the vortex ring) and its gradient in P, analytic.
-void doubletVelocityGradient(const PanelShape& panel, const Vec3& P, Real coreRadius, Vec3& u,
+void doubletVelocityGradient(const PanelShape& panel,
+                             const Vec3& P,
+                             Real coreRadius,
+                             Vec3& u,
                              VelocityGradient& g);
 
 /// Signed solid angle (sr) of triangle (a, b, c) seen from P; positive on the side its

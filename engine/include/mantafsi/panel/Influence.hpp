@@ -29,9 +29,10 @@
 ///   of that approximation is below about 1e-3 (quadrupole term ∝ (D / 2r)²).
 /// - Velocities only (not the potentials of the solve): between kQuadratureFraction ×
 ///   `farFieldRatio` and `farFieldRatio` diameters a panel is four point sources / doublets at
-///   the 2 × 2 Gauss points of its projected polygon (error ∝ (D / 2r)⁴, 2e-3 at 2.5 diameters,
-///   tested), a tenth of the exact formulas' cost: the particles of a coupled run sit mostly in
-///   that band of the trailing-edge panels.
+///   the 2 × 2 Gauss points of its projected polygon (relative error 8e-4 for a quadrilateral,
+///   3.5e-3 for a triangle at 2.55 diameters, falling faster than (D / r)³; tested below 5e-3),
+///   a fraction of the exact formulas' cost: the particles of a coupled run sit mostly in that
+///   band of the trailing-edge panels.
 namespace mantafsi::panel {
 
 /// Geometry of one panel, precomputed once per configuration (all in m, inertial frame).

@@ -283,6 +283,17 @@ Vec3 segmentVelocity(const SegmentAt& s) {
     return s.c * (kInv4Pi * s.n / s.den);
 }
 
+/// Velocity at P of source density q (m/s per unit σ) and doublet density m (per unit μ) lumped
+/// at the panel's four Gauss points (the velocities' quadrature tier).
+Vec3 gaussPointVelocity(const PanelShape& panel, const Vec3& P, Real q, const Vec3& m) {
+    Vec3 u{};
+    for (int k = 0; k < 4; ++k) {
+        const Real w = panel.gaussWeight[k];
+        u += pointSourceDoublet4Pi(P - panel.gaussPoint[k], q * w, m * w);
+    }
+    return u * kInv4Pi;
+}
+
 /// Nodes of up to four corners seen from P.
 struct CornersAt {
     NodeAt at[4];
@@ -302,11 +313,7 @@ Vec3 sourceVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio) 
         return pointSourceDoublet4Pi(r, panel.area, Vec3{}) * kInv4Pi;
     }
     if (inQuadratureBand(panel, d2, farFieldRatio)) {
-        Vec3 u{};
-        for (int k = 0; k < 4; ++k) {
-            u += pointSourceDoublet4Pi(P - panel.gaussPoint[k], panel.gaussWeight[k], Vec3{});
-        }
-        return u * kInv4Pi;
+        return gaussPointVelocity(panel, P, 1.0, Vec3{});
     }
     // In-plane part: (1/4π) Σ_e ν_e ln((r_i + r_j + d)/(r_i + r_j − d)) (divergence theorem on
     // ∇(1/r)); normal part: Ω / 4π (Hess & Smith 1967; Katz & Plotkin 2001, §10.4.1).
@@ -336,12 +343,7 @@ Vec3 doubletVelocity(const PanelShape& panel, const Vec3& P, Real farFieldRatio,
         return pointSourceDoublet4Pi(r, 0.0, panel.normal * panel.area) * kInv4Pi;
     }
     if (inQuadratureBand(panel, d2, farFieldRatio)) {
-        Vec3 u{};
-        for (int k = 0; k < 4; ++k) {
-            u += pointSourceDoublet4Pi(P - panel.gaussPoint[k], 0.0,
-                                       panel.normal * panel.gaussWeight[k]);
-        }
-        return u * kInv4Pi;
+        return gaussPointVelocity(panel, P, 0.0, panel.normal);
     }
     // Equivalent vortex ring: circulation −μ along p0 → p1 → p2 → p3 (see the header).
     const int ne = edgeCount(panel);

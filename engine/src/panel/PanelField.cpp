@@ -100,6 +100,14 @@ PanelField::PanelField(std::vector<Element> elements,
         mz_.push_back(e.mu * s.area * s.normal.z);
         const Real r = farFieldRatio * s.diameter;
         near2_.push_back(r * r);
+        const Real rq = kQuadratureFraction * farFieldRatio * s.diameter;
+        quad2_.push_back(rq * rq);
+        for (std::size_t p = 0; p < 4; ++p) {
+            const Real w = s.gaussWeight[p];
+            gaussSource_.push_back(e.sigma * w);
+            gaussMoment_.push_back(
+                {e.mu * w * s.normal.x, e.mu * w * s.normal.y, e.mu * w * s.normal.z});
+        }
     }
     for (int b = 0; b < n; b += kBlockSize) {
         Block block;
@@ -197,15 +205,12 @@ Vec3 PanelField::sum(const Vec3& x, VelocityGradient& g) const {
                                         g01, g02, g11, g12, g22);
                 continue;
             }
-            const PanelShape& shape = shapes_[k];
-            if (inQuadratureBand(shape, d2, farFieldRatio_)) {
+            if (d2 > quad2_[k]) {
                 for (std::size_t p = 0; p < 4; ++p) {
-                    const Vec3 rg = x - shape.gaussPoint[p];
-                    const Real w = shape.gaussWeight[p];
-                    addPointTerm<kGradient>(
-                        rg.x, rg.y, rg.z, sigma_[k] * w, mu_[k] * w * shape.normal.x,
-                        mu_[k] * w * shape.normal.y, mu_[k] * w * shape.normal.z, ux, uy, uz, g00,
-                        g01, g02, g11, g12, g22);
+                    const Vec3 rg = x - shapes_[k].gaussPoint[p];
+                    const Vec3& m = gaussMoment_[4 * k + p];
+                    addPointTerm<kGradient>(rg.x, rg.y, rg.z, gaussSource_[4 * k + p], m.x, m.y,
+                                            m.z, ux, uy, uz, g00, g01, g02, g11, g12, g22);
                 }
                 continue;
             }

@@ -44,11 +44,16 @@ void addDirect(const SourcesView& sources,
     MANTAFSI_ASSERT(out.size() == targets.count || targets.count == 0,
                     "out.size() = " << out.size() << ", targets.count = " << targets.count);
     // Sources in Z-order: a block of them is compact, so the far blocks of a target skip the
-    // small-rho interpolant of A (the result is the same sum in another order).
+    // small-rho interpolant of A (the result is the same sum in another order). The sort costs
+    // about ten kernel pairs a source and saves about a tenth of a pair per target: it pays for
+    // many targets only (the fast summation also sends a few targets against many sources).
+    constexpr std::size_t kSortedFromTargets = 128;
     std::vector<std::size_t> order;
-    detail::mortonOrder(sources.x, sources.y, sources.z, sources.count, order);
+    if (targets.count >= kSortedFromTargets) {
+        detail::mortonOrder(sources.x, sources.y, sources.z, sources.count, order);
+    }
     detail::PreparedSources s;
-    s.assign(sources, order.data());
+    s.assign(sources, order.empty() ? nullptr : order.data());
     const auto nt = static_cast<std::ptrdiff_t>(targets.count);
 #pragma omp parallel for schedule(static) if (nt * static_cast <std::ptrdiff_t>(sources.count) > \
                                               20000)

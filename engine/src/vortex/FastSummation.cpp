@@ -142,48 +142,31 @@ struct Tables {
         }
     }
 
-    /// out[k * kM2LLanes + l] = D^n [1/(4 pi |R_l|)] for all |n| <= p, for kM2LLanes separations
-    /// R_l at once (the lanes are independent: the recurrence runs in SIMD across them).
-    void derivatives(const Real (&rx)[kM2LLanes],
-                     const Real (&ry)[kM2LLanes],
-                     const Real (&rz)[kM2LLanes],
-                     Real* __restrict out) const {
-        const Real* r[3] = {rx, ry, rz};
-        Real inv2[kM2LLanes];
-#pragma omp simd
+    /// out[k][l] = D^n [1/(4 pi |R_l|)] for all |n| <= p, for kM2LLanes separations R_l at
+    /// once (the lanes are independent: the recurrence runs in SIMD across them).
+    void derivatives(const Lanes& rx,
+                     const Lanes& ry,
+                     const Lanes& rz,
+                     Lanes* __restrict out) const {
+        const Lanes* r[3] = {&rx, &ry, &rz};
+        const Lanes r2 = rx * rx + ry * ry + rz * rz;
+        const Lanes inv2 = 1.0 / r2;
         for (int l = 0; l < kM2LLanes; ++l) {
-            const Real r2 = rx[l] * rx[l] + ry[l] * ry[l] + rz[l] * rz[l];
-            inv2[l] = 1.0 / r2;
-            out[l] = kernel::kInv4Pi / std::sqrt(r2);
+            out[0][l] = kernel::kInv4Pi / std::sqrt(r2[l]);
         }
         for (int k = 1; k < nc; ++k) {
             const int n = degree[k];
-            Real sum[kM2LLanes] = {};
+            Lanes sum = {};
             for (int i = 0; i < 3; ++i) {
                 const int ni = index[k][i];
                 if (ni >= 1) {
-                    const Real c1 = static_cast<Real>((2 * n - 1) * ni);
-                    const Real* prev = out + minusOne[k][i] * kM2LLanes;
-                    const Real* ri = r[i];
-#pragma omp simd
-                    for (int l = 0; l < kM2LLanes; ++l) {
-                        sum[l] -= c1 * ri[l] * prev[l];
-                    }
+                    sum -= static_cast<Real>((2 * n - 1) * ni) * *r[i] * out[minusOne[k][i]];
                 }
                 if (ni >= 2) {
-                    const Real c2 = static_cast<Real>((n - 1) * ni * (ni - 1));
-                    const Real* prev2 = out + minusTwo[k][i] * kM2LLanes;
-#pragma omp simd
-                    for (int l = 0; l < kM2LLanes; ++l) {
-                        sum[l] -= c2 * prev2[l];
-                    }
+                    sum -= static_cast<Real>((n - 1) * ni * (ni - 1)) * out[minusTwo[k][i]];
                 }
             }
-            const Real invN = 1.0 / n;
-#pragma omp simd
-            for (int l = 0; l < kM2LLanes; ++l) {
-                out[k * kM2LLanes + l] = sum[l] * inv2[l] * invN;
-            }
+            out[k] = sum * inv2 * (1.0 / n);
         }
     }
 };
@@ -550,7 +533,8 @@ void FastSummation::run(const SourcesView& src,
     std::vector<Real> localExp;
     std::vector<char> hasLocal(tTree.cells.size(), 0);
     if (far && !m2lPairs.empty()) {
-        // Upward pass: signed multipoles (3 components x nc) of every source cell.
+        // Upward pass: signed multipoles of every source cell, component-interleaved (index
+        // 3 b + component), the layout the M2L lanes take them in.
         std::vector<Real> multi(sTree.cells.size() * 3 * nc, 0.0);
         for (int lev = static_cast<int>(sTree.levels.size()) - 1; lev >= 0; --lev) {
             const auto& ids = sTree.levels[lev];
@@ -568,9 +552,9 @@ void FastSummation::run(const SourcesView& src,
                                         mono.data());
                             for (int m = 0; m < nc; ++m) {
                                 const Real s = (T.degree[m] & 1) ? -mono[m] : mono[m];
-                                M[m] += s * ps.ax[k];
-                                M[nc + m] += s * ps.ay[k];
-                                M[2 * nc + m] += s * ps.az[k];
+                                M[3 * m] += s * ps.ax[k];
+                                M[3 * m + 1] += s * ps.ay[k];
+                                M[3 * m + 2] += s * ps.az[k];
                             }
                         }
                     } else {
@@ -583,9 +567,9 @@ void FastSummation::run(const SourcesView& src,
                                         mono.data());
                             for (const auto& s : T.shift) {
                                 const Real f = mono[s.diff];
-                                M[s.hi] += MK[s.lo] * f;
-                                M[nc + s.hi] += MK[nc + s.lo] * f;
-                                M[2 * nc + s.hi] += MK[2 * nc + s.lo] * f;
+                                M[3 * s.hi] += MK[3 * s.lo] * f;
+                                M[3 * s.hi + 1] += MK[3 * s.lo + 1] * f;
+                                M[3 * s.hi + 2] += MK[3 * s.lo + 2] * f;
                             }
                         }
                     }
@@ -597,9 +581,7 @@ void FastSummation::run(const SourcesView& src,
         const auto ntc = static_cast<std::ptrdiff_t>(tTree.cells.size());
 #pragma omp parallel
         {
-            std::vector<Lanes> dStore(nc), mStore(3 * nc), lStore(3 * nc);
-            Real* D = reinterpret_cast<Real*>(dStore.data());
-            Real* Mt = reinterpret_cast<Real*>(mStore.data());
+            std::vector<Lanes> dv(nc), mv(3 * nc), lt(3 * nc);
 #pragma omp for schedule(dynamic, 4)
             for (std::ptrdiff_t a = 0; a < ntc; ++a) {
                 const std::size_t q0 = m2l.start[a];
@@ -609,30 +591,25 @@ void FastSummation::run(const SourcesView& src,
                 }
                 hasLocal[a] = 1;
                 const Cell& A = tTree.cells[a];
-                std::fill(lStore.begin(), lStore.end(), Lanes{});
+                std::fill(lt.begin(), lt.end(), Lanes{});
                 for (std::size_t q = q0; q < q1; q += kM2LLanes) {
                     // Lanes past the end of the list carry zero moments at a unit separation.
-                    Real rx[kM2LLanes], ry[kM2LLanes], rz[kM2LLanes];
+                    Lanes rx = Lanes{} + 1.0, ry = {}, rz = {};
                     for (int l = 0; l < kM2LLanes; ++l) {
-                        const bool live = q + l < q1;
-                        const Cell& B = sTree.cells[live ? m2l.item[q + l] : 0];
-                        rx[l] = live ? A.c[0] - B.c[0] : 1.0;
-                        ry[l] = live ? A.c[1] - B.c[1] : 0.0;
-                        rz[l] = live ? A.c[2] - B.c[2] : 0.0;
-                        const Real* M =
-                            live ? &multi[static_cast<std::size_t>(m2l.item[q + l]) * 3 * nc]
-                                 : nullptr;
-                        for (int c = 0; c < 3; ++c) {
-                            for (int b = 0; b < nc; ++b) {
-                                // Mt[(b * 3 + component) * lanes + l]
-                                Mt[(b * 3 + c) * kM2LLanes + l] = live ? M[c * nc + b] : 0.0;
-                            }
+                        const Real* M = nullptr;
+                        if (q + l < q1) {
+                            const int b = m2l.item[q + l];
+                            const Cell& B = sTree.cells[b];
+                            rx[l] = A.c[0] - B.c[0];
+                            ry[l] = A.c[1] - B.c[1];
+                            rz[l] = A.c[2] - B.c[2];
+                            M = &multi[static_cast<std::size_t>(b) * 3 * nc];
+                        }
+                        for (int j = 0; j < 3 * nc; ++j) {
+                            mv[j][l] = M ? M[j] : 0.0;
                         }
                     }
-                    T.derivatives(rx, ry, rz, D);
-                    const Lanes* dv = dStore.data();
-                    const Lanes* mv = mStore.data();
-                    Lanes* lt = lStore.data();
+                    T.derivatives(rx, ry, rz, dv.data());
                     for (int g = 0; g < nc; ++g) {
                         const int* add = T.m2lAdd[g].data();
                         const int nb = static_cast<int>(T.m2lAdd[g].size());
@@ -664,8 +641,8 @@ void FastSummation::run(const SourcesView& src,
                 Real* L = &localExp[static_cast<std::size_t>(a) * 3 * nc];
                 for (int g = 0; g < nc; ++g) {
                     for (int c = 0; c < 3; ++c) {
-                        const Lanes& lt = lStore[g * 3 + c];
-                        L[c * nc + g] += (lt[0] + lt[1]) + (lt[2] + lt[3]);
+                        const Lanes& v = lt[g * 3 + c];
+                        L[c * nc + g] += (v[0] + v[1]) + (v[2] + v[3]);
                     }
                 }
             }

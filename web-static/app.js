@@ -132,7 +132,7 @@ async function jobsPage(signal) {
     const cancel = el('button', { type: 'button', class: 'small danger', 'aria-label': `Cancel job ${id.slice(0, 8)}` }, 'Cancel');
     cancel.addEventListener('click', async () => {
       cancel.disabled = true;
-      try { renderRow(await api.del(`/jobs/${id}`)); } catch (e) { showError(e); }
+      try { renderRow(await api.del(`/jobs/${id}`)); } catch (e) { cancel.disabled = false; showError(e); }
     });
     const duration = job.started
       ? fmtDuration((Date.parse(job.finished || job.updated || job.started) - Date.parse(job.started)) / 1000)
@@ -148,8 +148,14 @@ async function jobsPage(signal) {
       el('td', { class: 'wide-only' }, fmtTime(job.created)),
       el('td', {}, FINAL.includes(job.status) ? '' : cancel),
     ];
-    const fresh = el('tr', { 'data-job': id, 'data-status': job.status }, ...cells);
-    if (tr) tr.replaceWith(fresh); else tbody.append(fresh);
+    if (!tr) {
+      tbody.append(el('tr', { 'data-job': id, 'data-status': job.status }, ...cells));
+    } else {
+      // The row and a live job's Cancel button stay in place (see jobPage): only the cells change.
+      tr.dataset.status = job.status;
+      const keep = !FINAL.includes(job.status) && tr.lastElementChild.firstElementChild ? 1 : 0;
+      cells.slice(0, cells.length - keep).forEach((td, i) => tr.children[i].replaceWith(td));
+    }
     if (job.sweepID && !sweeps.has(job.sweepID)) {
       sweeps.add(job.sweepID);
       sweepsBox.hidden = false;
@@ -427,18 +433,21 @@ async function newCasePage(signal) {
 async function jobPage(signal, id) {
   document.title = `Job ${id.slice(0, 8)} · mantafsi`;
   const head = el('div', { class: 'row' }, el('h1', {}, `Job ${id.slice(0, 8)}`));
-  const statusBox = el('section', { class: 'card', id: 'job-status', 'aria-label': 'Status' });
+  const details = el('div');
+  // One Cancel button for the page's life: were it rebuilt on every progress event, a press and
+  // its release could land on different buttons and the browser would drop the click.
+  const cancel = el('button', { type: 'button', class: 'danger small', id: 'cancel', hidden: true }, 'Cancel');
+  const statusBox = el('section', { class: 'card', id: 'job-status', 'aria-label': 'Status' }, details, cancel);
   const results = el('div', { id: 'results' });
   view.append(head, statusBox, results);
   let shownFinal = false;
+  cancel.addEventListener('click', async () => {
+    cancel.disabled = true;
+    try { renderStatus(await api.del(`/jobs/${id}`)); } catch (e) { cancel.disabled = false; showError(e); }
+  });
 
   function renderStatus(job) {
-    clear(statusBox);
-    const cancel = el('button', { type: 'button', class: 'danger small', id: 'cancel' }, 'Cancel');
-    cancel.addEventListener('click', async () => {
-      cancel.disabled = true;
-      try { renderStatus(await api.del(`/jobs/${id}`)); } catch (e) { showError(e); }
-    });
+    clear(details);
     const dl = el('dl', { class: 'kv' },
       el('dt', {}, 'Status'), el('dd', {}, statusBadge(job.status), job.incomplete ? ' (incomplete)' : ''),
       el('dt', {}, 'Message'), el('dd', {}, job.message || ''),
@@ -449,13 +458,13 @@ async function jobPage(signal, id) {
         el('dd', {}, fmtDuration((Date.parse(job.finished || job.updated) - Date.parse(job.started)) / 1000)));
     }
     if (job.sweepID) dl.append(el('dt', {}, 'Sweep'), el('dd', {}, el('a', { href: `#/sweep/${job.sweepID}` }, job.sweepID.slice(0, 8))));
-    statusBox.append(progressBar(job.progress, 'Job progress', 'job-progress'), dl);
+    details.append(progressBar(job.progress, 'Job progress', 'job-progress'), dl);
     if (job.failure) {
-      statusBox.append(el('div', { class: 'error', id: 'failure', role: 'alert' },
+      details.append(el('div', { class: 'error', id: 'failure', role: 'alert' },
         el('strong', {}, `Failed: ${job.failure.kind || 'error'}`), ' ', job.failure.message || '',
         job.failure.step !== undefined ? ` (at step ${job.failure.step})` : ''));
     }
-    if (!FINAL.includes(job.status)) statusBox.append(cancel);
+    cancel.hidden = FINAL.includes(job.status);
     if (FINAL.includes(job.status) && !shownFinal) {
       shownFinal = true;
       showResults(signal, id, results).catch((e) => {

@@ -283,7 +283,8 @@ async function main() {
     const job = await apiCall(base, alice, '/jobs', { method: 'POST', body: JSON.stringify(long) });
     assert(job.status === 201, `job not accepted: ${job.status}`);
     await page.goto(`${base}/#/job/${job.body.jobID}`);
-    await page.locator('#cancel').click();
+    // Pressed and released 150 ms apart like a person, while progress events update the page.
+    await page.locator('#cancel').click({ delay: 150 });
     await page.waitForSelector('#job-status [data-status="dismissed"]', { timeout: 30000 });
     await shot(page, '06-job-cancelled');
   }, 40000);

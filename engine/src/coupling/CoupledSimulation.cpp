@@ -155,6 +155,7 @@ struct CoupledSimulation::Impl {
             if (manta && std::abs(eta - c.geometry.bodyStation) < 1e-9) bodyPoints0.push_back(nodes0[static_cast<std::size_t>(i)]);
         }
         buildInterface();
+        buildSectionThickness();
         rigid = c.structure.rigid;
         if (rigid && c.structure.motor) {
             motorAxis = c.structure.motor->axis;
@@ -441,7 +442,21 @@ struct CoupledSimulation::Impl {
         for (std::size_t k = 0; k < finNodes.size(); ++k) x[static_cast<std::size_t>(finNodes[k])] += h[k] + lift;
         const Vec3 body = bodyPoints0.empty() ? Vec3{} : dv.back();
         for (int i : bodyNodes) x[static_cast<std::size_t>(i)] += body + lift;
+        geometry::keepSectionThickness(surface, sectionOffsets, stationMapped, x);
         return x;
+    }
+
+    // Per station: whether the mapping moves it (a fin station); the sections' rest offsets
+    // from the camber surface, which fluidNodes restores after the mapping (see
+    // geometry::keepSectionThickness).
+    std::vector<char> stationMapped;
+    geometry::SectionOffsets sectionOffsets;
+
+    void buildSectionThickness() {
+        std::vector<char> fin(nodes0.size(), 0);
+        for (int i : finNodes) fin[static_cast<std::size_t>(i)] = 1;
+        for (const auto& section : surface.sectionNodes) stationMapped.push_back(fin[static_cast<std::size_t>(section[0][0])]);
+        sectionOffsets = geometry::sectionOffsets(surface, nodes0);
     }
 
     /// Applies the fluid loads of `r` to the structure (fin nodes through Φᵀ, body nodes directly).

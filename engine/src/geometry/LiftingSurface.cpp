@@ -125,6 +125,14 @@ LiftingSurface buildLiftingSurface(const model::Geometry& g) {
         }
     }
 
+    for (const auto& row : index) {
+        std::vector<std::array<int, 2>> section(static_cast<std::size_t>(nx) + 1);
+        for (int i = 0; i <= nx; ++i)
+            section[static_cast<std::size_t>(i)] = {row[static_cast<std::size_t>(nx - i)],
+                                                    row[static_cast<std::size_t>((nx + i) % ring)]};
+        s.sectionNodes.push_back(std::move(section));
+    }
+
     for (int j = 0; j + 1 < stations; ++j) {
         const double midEta = 0.5 * (std::abs(eta[static_cast<std::size_t>(j)]) + std::abs(eta[static_cast<std::size_t>(j + 1)]));
         const std::int8_t part = (manta && midEta < g.bodyStation) ? 0 : 1;
@@ -157,6 +165,71 @@ LiftingSurface buildLiftingSurface(const model::Geometry& g) {
     s.planformArea = 2.0 * area;
     s.meanChord = s.planformArea / s.span;
     return s;
+}
+
+Vec3 camberPoint(const LiftingSurface& s,
+                 const std::vector<Vec3>& nodes,
+                 std::size_t j,
+                 std::size_t i) {
+    const auto [lower, upper] = s.sectionNodes[j][i];
+    return 0.5 * (nodes[static_cast<std::size_t>(lower)] + nodes[static_cast<std::size_t>(upper)]);
+}
+
+Vec3 camberNormal(const LiftingSurface& s,
+                  const std::vector<Vec3>& nodes,
+                  std::size_t j,
+                  std::size_t i) {
+    const std::size_t stations = s.sectionNodes.size();
+    const std::size_t chord = s.sectionNodes[j].size();
+    const Vec3 alongChord = camberPoint(s, nodes, j, std::min(i + 1, chord - 1)) -
+                            camberPoint(s, nodes, j, i > 0 ? i - 1 : 0);
+    const Vec3 alongSpan = camberPoint(s, nodes, std::min(j + 1, stations - 1), i) -
+                           camberPoint(s, nodes, j > 0 ? j - 1 : 0, i);
+    return normalized(cross(alongChord, alongSpan));
+}
+
+SectionOffsets sectionOffsets(const LiftingSurface& s, const std::vector<Vec3>& rest) {
+    SectionOffsets out(s.sectionNodes.size());
+    for (std::size_t j = 0; j < s.sectionNodes.size(); ++j) {
+        const auto& section = s.sectionNodes[j];
+        out[j].assign(section.size(), 0.0);
+        for (std::size_t i = 0; i < section.size(); ++i) {
+            if (section[i][0] == section[i][1]) continue;
+            out[j][i] =
+                dot(rest[static_cast<std::size_t>(section[i][1])] - camberPoint(s, rest, j, i),
+                    camberNormal(s, rest, j, i));
+        }
+    }
+    return out;
+}
+
+void keepSectionThickness(const LiftingSurface& s,
+                          const SectionOffsets& offsets,
+                          const std::vector<char>& moved,
+                          std::vector<Vec3>& nodes) {
+    MANTAFSI_ASSERT(
+        offsets.size() == s.sectionNodes.size() && moved.size() == s.sectionNodes.size(),
+        offsets.size() << " offset rows, " << moved.size() << " flags for " << s.sectionNodes.size()
+                       << " stations");
+    // Camber points and normals from the nodes as they came, before any pair is moved: the
+    // result does not depend on the order in which the sections are visited.
+    std::vector<std::vector<std::pair<Vec3, Vec3>>> frames(s.sectionNodes.size());
+    for (std::size_t j = 0; j < s.sectionNodes.size(); ++j) {
+        if (!moved[j]) continue;
+        for (std::size_t i = 0; i < s.sectionNodes[j].size(); ++i)
+            frames[j].emplace_back(camberPoint(s, nodes, j, i), camberNormal(s, nodes, j, i));
+    }
+    for (std::size_t j = 0; j < s.sectionNodes.size(); ++j) {
+        if (!moved[j]) continue;
+        for (std::size_t i = 0; i < s.sectionNodes[j].size(); ++i) {
+            const auto [lower, upper] = s.sectionNodes[j][i];
+            if (lower == upper) continue;
+            const auto& [c, n] = frames[j][i];
+            const double gap = offsets[j][i] - dot(nodes[static_cast<std::size_t>(upper)] - c, n);
+            nodes[static_cast<std::size_t>(upper)] += gap * n;
+            nodes[static_cast<std::size_t>(lower)] -= gap * n;
+        }
+    }
 }
 
 }  // namespace mantafsi::geometry

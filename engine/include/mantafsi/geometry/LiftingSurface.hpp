@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "mantafsi/geometry/SurfaceMesh.hpp"
@@ -25,10 +26,48 @@ struct LiftingSurface {
     double planformArea = 0.0;           ///< Projected area of the whole planform (both halves), m².
     double span = 0.0;                   ///< S, tip to tip, m.
     double meanChord = 0.0;              ///< c̄ = planform area / S, m.
+    /// Per station, per chordwise node i = 0 (leading edge) … N_x (trailing edge): the lower and
+    /// the upper surface node at that chord fraction; the two are one node where the section is
+    /// closed (leading and trailing edge, tip station).
+    std::vector<std::vector<std::array<int, 2>>> sectionNodes;
 
     /// Panel index of chordwise panel k at spanwise strip j.
     int panelIndex(int k, int j) const { return j * 2 * chordwisePanels + k; }
 };
+
+/// Each section node's offset from the camber surface along its normal, m: upper nodes
+/// positive, lower negative, zero where the section is closed ([station][chord node]).
+using SectionOffsets = std::vector<std::vector<double>>;
+
+/// The camber surface of `nodes` at station j, chord node i: the mean of its two surface nodes.
+Vec3 camberPoint(const LiftingSurface& s,
+                 const std::vector<Vec3>& nodes,
+                 std::size_t j,
+                 std::size_t i);
+
+/// Unit normal of the camber surface of `nodes` at (j, i), from central differences along the
+/// chord and the span (one-sided at the ends); +z for a flat planform at rest.
+Vec3 camberNormal(const LiftingSurface& s,
+                  const std::vector<Vec3>& nodes,
+                  std::size_t j,
+                  std::size_t i);
+
+/// The upper node's distance from the camber surface along its normal for nodes at rest.
+SectionOffsets sectionOffsets(const LiftingSurface& s, const std::vector<Vec3>& rest);
+
+/// Restores, for every section with `moved[j]` set, the rest thickness of each node pair along
+/// the normal of the camber surface of `nodes`: the pair moves apart (or together) along that
+/// normal, its mean (the camber point) and its tangential offset stay. A displacement
+/// interpolant maps a section's thickness vector t e_z to (I + ∇h) t e_z, which large section
+/// rotations tilt into the surface: on the manta's square-wave stroke the 0.2 mm thick
+/// trailing-edge pair of the tip strip closed to 0.03 mm, less than its panels' twist, and μ
+/// there swung between −4.3 and 0.1 from one coupling iterate to the next (10⁵ N on a 1 cm²
+/// panel). Rigid motions leave the nodes unchanged; so does a deformation that keeps the
+/// thickness.
+void keepSectionThickness(const LiftingSurface& s,
+                          const SectionOffsets& offsets,
+                          const std::vector<char>& moved,
+                          std::vector<Vec3>& nodes);
 
 /// Half-thickness of a NACA 4-digit symmetric section with a closed (sharp) trailing edge,
 /// as a fraction of chord, at chord fraction ξ ∈ [0, 1], for thickness ratio t.

@@ -7,6 +7,7 @@
 #include <map>
 #include <numbers>
 #include <optional>
+#include <sstream>
 
 #include "mantafsi/core/Error.hpp"
 #include "mantafsi/coupling/MotionLaws.hpp"
@@ -612,16 +613,42 @@ struct CoupledSimulation::Impl {
             return dTilde;
         };
         std::vector<double> d = coupling->beginStep(n);
-        do {
-            const std::vector<double> dTilde = evaluate(d);
-            const auto a = Clock::now();
-            d = coupling->iterate(d, dTilde);
-            wall.mapping += seconds(a, Clock::now());
-        } while (!coupling->stepFinished());
+        try {
+            do {
+                const std::vector<double> dTilde = evaluate(d);
+                const auto a = Clock::now();
+                d = coupling->iterate(d, dTilde);
+                wall.mapping += seconds(a, Clock::now());
+            } while (!coupling->stepFinished());
+        } catch (const NumericalError& e) {
+            if (e.kind() != FailureKind::CouplingDiverged) throw;
+            throw NumericalError(e.kind(), std::string(e.what()) + "; " + largestPanelLoad(result), e.step(), e.iteration());
+        }
         // A step that ran out of iterations keeps its best iterate, not its last: IQN-ILS can
         // wander off late in a hard step, and accepting a far-off last iterate started the
         // cascade that failed the manta baseline a step later.
         if (coupling->needsReevaluation()) coupling->acceptReevaluation(evaluate(coupling->bestIterate()));
+    }
+
+    /// Where the fluid solve `r` puts its largest panel load, for a failure message: a
+    /// diverging coupling usually starts on a few panels (so far the thin trailing-edge pairs of
+    /// the outer fin), and the panel says where to look.
+    std::string largestPanelLoad(const panel::StepResult& r) const {
+        if (r.panelForce.empty()) return "no fluid solve yet";
+        std::size_t worst = 0;
+        for (std::size_t p = 0; p < r.panelForce.size(); ++p)
+            if (norm(r.panelForce[p]) > norm(r.panelForce[worst])) worst = p;
+        const int nx = surface.chordwisePanels;
+        const int strip = static_cast<int>(worst) / (2 * nx);
+        const int k = static_cast<int>(worst) % (2 * nx);
+        const bool lower = k < nx;
+        std::ostringstream os;
+        os << "the last fluid solve's largest panel load is " << norm(r.panelForce[worst]) << " N (pressure "
+           << r.pressure[worst] << " Pa) on panel " << worst << ": " << (lower ? "lower" : "upper") << " surface, chordwise panel "
+           << (lower ? nx - k : k - nx + 1) << " of " << nx << " from the leading edge, strip " << strip + 1 << " of "
+           << surface.stationY.size() - 1 << " (y = " << surface.stationY[static_cast<std::size_t>(strip)] << " to "
+           << surface.stationY[static_cast<std::size_t>(strip) + 1] << " m)";
+        return os.str();
     }
 
     const StepRecord& advance() {

@@ -211,20 +211,15 @@ void keepSectionThickness(const LiftingSurface& s,
         offsets.size() == s.sectionNodes.size() && moved.size() == s.sectionNodes.size(),
         offsets.size() << " offset rows, " << moved.size() << " flags for " << s.sectionNodes.size()
                        << " stations");
-    // Camber points and normals from the nodes as they came, before any pair is moved: the
-    // result does not depend on the order in which the sections are visited.
-    std::vector<std::vector<std::pair<Vec3, Vec3>>> frames(s.sectionNodes.size());
-    for (std::size_t j = 0; j < s.sectionNodes.size(); ++j) {
-        if (!moved[j]) continue;
-        for (std::size_t i = 0; i < s.sectionNodes[j].size(); ++i)
-            frames[j].emplace_back(camberPoint(s, nodes, j, i), camberNormal(s, nodes, j, i));
-    }
+    // Moving a pair apart along n keeps its mean, so the camber points (and the normals made
+    // from them) are the same, to round-off, before and after: one pass, in any order.
     for (std::size_t j = 0; j < s.sectionNodes.size(); ++j) {
         if (!moved[j]) continue;
         for (std::size_t i = 0; i < s.sectionNodes[j].size(); ++i) {
             const auto [lower, upper] = s.sectionNodes[j][i];
             if (lower == upper) continue;
-            const auto& [c, n] = frames[j][i];
+            const Vec3 c = camberPoint(s, nodes, j, i);
+            const Vec3 n = camberNormal(s, nodes, j, i);
             const double gap = offsets[j][i] - dot(nodes[static_cast<std::size_t>(upper)] - c, n);
             nodes[static_cast<std::size_t>(upper)] += gap * n;
             nodes[static_cast<std::size_t>(lower)] -= gap * n;

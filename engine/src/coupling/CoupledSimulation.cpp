@@ -639,8 +639,7 @@ struct CoupledSimulation::Impl {
         for (std::size_t p = 0; p < r.panelForce.size(); ++p)
             if (norm(r.panelForce[p]) > norm(r.panelForce[worst])) worst = p;
         const int nx = surface.chordwisePanels;
-        const int strip = static_cast<int>(worst) / (2 * nx);
-        const int k = static_cast<int>(worst) % (2 * nx);
+        const auto [k, strip] = surface.panelPosition(static_cast<int>(worst));
         const bool lower = k < nx;
         std::ostringstream os;
         os << "the last fluid solve's largest panel load is " << norm(r.panelForce[worst]) << " N (pressure "

@@ -140,6 +140,15 @@ Vec3 twistedKeepingThicknessVertical(const Vec3& p) {
 
 }  // namespace
 
+TEST(LiftingSurface, PanelPositionInvertsPanelIndex) {
+    const auto s = buildLiftingSurface(mantaGeometry(8, 20, true));
+    for (int p = 0; p < s.mesh.panelCount(); ++p) {
+        const auto [k, j] = s.panelPosition(p);
+        EXPECT_EQ(s.panelIndex(k, j), p);
+        EXPECT_LT(k, 16);
+    }
+}
+
 TEST(LiftingSurface, SectionNodesPairTheTwoSurfacesAtEachChordFraction) {
     const auto s = buildLiftingSurface(mantaGeometry(8, 20, true));
     ASSERT_EQ(s.sectionNodes.size(), s.stationY.size());

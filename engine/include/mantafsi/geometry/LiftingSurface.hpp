@@ -33,6 +33,9 @@ struct LiftingSurface {
 
     /// Panel index of chordwise panel k at spanwise strip j.
     int panelIndex(int k, int j) const { return j * 2 * chordwisePanels + k; }
+    /// The inverse of panelIndex: {k, j} of panel p (k < N_x on the lower surface, from the
+    /// trailing edge; k ≥ N_x on the upper, from the leading edge).
+    std::array<int, 2> panelPosition(int p) const { return {p % (2 * chordwisePanels), p / (2 * chordwisePanels)}; }
 };
 
 /// Each section node's offset from the camber surface along its normal, m: upper nodes

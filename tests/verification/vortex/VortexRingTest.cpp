@@ -5,10 +5,28 @@
 #include <vector>
 
 #include "VortexRings.hpp"
+#include "mantafsi/vortex/Remesh.hpp"
 #include "mantafsi/vortex/VortexSolver.hpp"
 
 namespace mantafsi::vortex {
 namespace {
+
+/// Least-squares axial speed of a ring from its positions zs at times ts, after t = tFrom.
+Real fittedSpeed(const std::vector<Real>& ts, const std::vector<Real>& zs, Real tFrom) {
+    Real st = 0, sz = 0, stt = 0, stz = 0;
+    int m = 0;
+    for (std::size_t k = 0; k < ts.size(); ++k) {
+        if (ts[k] < tFrom) {
+            continue;
+        }
+        st += ts[k];
+        sz += zs[k];
+        stt += ts[k] * ts[k];
+        stz += ts[k] * zs[k];
+        ++m;
+    }
+    return (m * stz - st * sz) / (m * stt - st * st);
+}
 
 // Issue 3, test 5: a single Gaussian ring (R = 1, Gamma = 1, sigma = 0.1 R) travels 5 R inviscidly.
 TEST(VortexRing, TranslatesAtSaffmanSpeedAndConservesVorticityAndImpulse) {
@@ -37,19 +55,7 @@ TEST(VortexRing, TranslatesAtSaffmanSpeedAndConservesVorticityAndImpulse) {
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     // Least-squares speed after the first core turnover (the lattice core relaxes in that time).
-    Real st = 0, sz = 0, stt = 0, stz = 0;
-    int m = 0;
-    for (std::size_t k = 0; k < ts.size(); ++k) {
-        if (ts[k] < 1.0) {
-            continue;
-        }
-        st += ts[k];
-        sz += zs[k];
-        stt += ts[k] * ts[k];
-        stz += ts[k] * zs[k];
-        ++m;
-    }
-    const Real speed = (m * stz - st * sz) / (m * stt - st * st);
+    const Real speed = fittedSpeed(ts, zs, 1.0);
     const Vec3 w1 = solver.diagnostics().totalVorticity;
     std::printf("ring: sigma_eff = %.4f (target %.4f)\n", sigmaEff, ring.sigma);
     std::printf("ring: N = %zu, %d steps, travel %.2f R, %.1f s (fast summation: %s)\n", n, steps,
@@ -63,6 +69,58 @@ TEST(VortexRing, TranslatesAtSaffmanSpeedAndConservesVorticityAndImpulse) {
     EXPECT_LT(norm(w1 - w0), 1e-13);
     EXPECT_LT(maxImpulseDrift, 0.005);
     EXPECT_GT(zs.back(), 0.95 * travel);
+}
+
+// Redistribution (Remesh.hpp) as a case uses it in the far wake: onto a lattice of spacing eps
+// every five steps, nodes below 1e-4 of the strongest dropped. M4' keeps the strength
+// distribution's second moment, so the effective core, and the ring's impulse; the lattice's
+// coarser overlap (eps / h = 1 against the ring's 1.14) and the interpolation's smoothing may cost
+// a little speed. A thick core (sigma = 0.2 R) keeps the lattice small; the reference is the same
+// ring without redistribution.
+TEST(VortexRing, RemeshedEveryFiveStepsKeepsTheSpeedRadiusAndImpulse) {
+    const testing::RingSpec ring{0.0, 1.0, 1.0, 0.2};
+    const Real dt = 0.05;
+    const int steps = 80;
+    struct Run {
+        Real speed = 0.0, radius = 0.0, impulse = 0.0, dropped = 0.0;
+        std::size_t count = 0;
+    };
+    auto run = [&](bool remeshed) {
+        VortexSolver solver;
+        testing::addRing(solver.particles(), ring);
+        RemeshOptions o;
+        o.spacing = solver.particles().eps()[0];
+        o.threshold = 1e-4;
+        o.keepMin = {1, 1, 1};  // empty: every particle is redistributed
+        o.keepMax = {-1, -1, -1};
+        Run r;
+        const Real i0 = solver.diagnostics().linearImpulse.z;
+        std::vector<Real> ts, zs;
+        for (int k = 0; k < steps; ++k) {
+            solver.step(k * dt, dt);
+            if (remeshed && (k + 1) % 5 == 0) {
+                r.dropped += norm(remesh(solver.particles(), o).droppedStrength);
+            }
+            ts.push_back((k + 1) * dt);
+            zs.push_back(testing::ringState(solver.particles(), 0, solver.particles().size()).z);
+        }
+        r.speed = fittedSpeed(ts, zs, 1.0);
+        r.radius = testing::ringState(solver.particles(), 0, solver.particles().size()).radius;
+        r.impulse = solver.diagnostics().linearImpulse.z / i0 - 1.0;
+        r.count = solver.particles().size();
+        return r;
+    };
+    const Run plain = run(false);
+    const Run lattice = run(true);
+    std::printf(
+        "ring sigma 0.2 R: plain N %zu U %.5f R %.4f impulse %.2e | remeshed N %zu U %.5f "
+        "R %.4f impulse %.2e, |dropped alpha| summed %.2e\n",
+        plain.count, plain.speed, plain.radius, plain.impulse, lattice.count, lattice.speed,
+        lattice.radius, lattice.impulse, lattice.dropped);
+    EXPECT_NEAR(lattice.speed / plain.speed, 1.0, 0.01);
+    EXPECT_NEAR(lattice.radius / plain.radius, 1.0, 0.005);
+    EXPECT_LT(std::fabs(lattice.impulse), 0.005);
+    EXPECT_LT(lattice.dropped, 1e-3 * ring.circulation * 2.0 * M_PI * ring.radius);
 }
 
 }  // namespace

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -18,6 +18,7 @@
 #include "mantafsi/interface/RbfMapping.hpp"
 #include "mantafsi/panel/PanelSolver.hpp"
 #include "mantafsi/snapshot/NarrowBandSampler.hpp"
+#include "mantafsi/vortex/Remesh.hpp"
 #include "mantafsi/vortex/VortexSolver.hpp"
 
 namespace mantafsi::coupling {
@@ -50,6 +51,38 @@ CouplingSettings couplingSettings(const model::Case& c) {
     s.reuseSteps = m.iqnReuseSteps;
     s.qrFilter = m.iqnFilter;
     return s;
+}
+
+/// Redistributes the wake particles outside the box around the body's fluid nodes and the
+/// particles just shed (grown by the standoff) onto a lattice of the case's spacing; both in
+/// units of the particles' median core.
+vortex::RemeshReport remeshFarWake(vortex::ParticleSet& particles,
+                                   const std::vector<Vec3>& body,
+                                   const vortex::ParticleSet& fresh,
+                                   const model::Particles::Remesh& rm) {
+    if (particles.size() == 0) return {};
+    std::vector<Real> cores(particles.eps());
+    std::nth_element(cores.begin(), cores.begin() + static_cast<std::ptrdiff_t>(cores.size() / 2),
+                     cores.end());
+    const Real core = cores[cores.size() / 2];
+    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    const auto grow = [&](const Vec3& p) {
+        for (int d = 0; d < 3; ++d) {
+            lo[d] = std::min(lo[d], p[d]);
+            hi[d] = std::max(hi[d], p[d]);
+        }
+    };
+    for (const Vec3& p : body)
+        grow(p);
+    for (std::size_t k = 0; k < fresh.size(); ++k)
+        grow(fresh.position(k));
+    const Real margin = rm.standoff * core;
+    vortex::RemeshOptions o;
+    o.spacing = rm.spacing * core;
+    o.threshold = rm.threshold;
+    o.keepMin = lo - Vec3{margin, margin, margin};
+    o.keepMax = hi + Vec3{margin, margin, margin};
+    return vortex::remesh(particles, o);
 }
 
 vortex::VortexSolverOptions vortexOptions(const model::Case& c) {
@@ -739,6 +772,12 @@ struct CoupledSimulation::Impl {
         vortex::ParticleSet fresh;
         for (std::size_t k = 0; k < shed.position.size(); ++k) fresh.add(shed.position[k], shed.alpha[k], shed.coreSize[k]);
         wake.addParticles(fresh);
+        if (const auto& rm = kase.numerics.particles.remesh;
+            rm.interval > 0 && n % rm.interval == 0) {
+            const vortex::RemeshReport r = remeshFarWake(wake.particles(), nodesNow, fresh, rm);
+            rec.particlesRemeshed = static_cast<long>(r.moved);
+            rec.remeshDroppedStrength = norm(r.droppedStrength);
+        }
         wall.particles += seconds(a, Clock::now());
         const auto diag = wake.diagnostics();
         rec.particles = static_cast<long>(wake.particles().size());

@@ -89,6 +89,8 @@ RunSummary summarize(const std::vector<StepRecord>& s, const RunReference& ref, 
         out.fsiIterationsTotal += r.fsiIterations;
         out.fsiIterationsMax = std::max(out.fsiIterationsMax, r.fsiIterations);
         out.fsiUnconvergedSteps += r.fsiConverged ? 0 : 1;
+        out.remeshes += r.particlesRemeshed > 0 ? 1 : 0;
+        out.remeshDroppedStrength += r.remeshDroppedStrength;
         out.wall.panels += r.wall.panels;
         out.wall.particles += r.wall.particles;
         out.wall.structure += r.wall.structure;

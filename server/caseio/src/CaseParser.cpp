@@ -115,6 +115,11 @@ model::Numerics numerics(const json& n) {
     out.particles.boxMin = vec3(p["boxMin"]);
     out.particles.boxMax = vec3(p["boxMax"]);
     out.particles.wakePanelRows = p["wakePanelRows"];
+    const json& r = p["remesh"];
+    out.particles.remesh.interval = r["interval"];
+    out.particles.remesh.spacing = r["spacing"];
+    out.particles.remesh.threshold = r["threshold"];
+    out.particles.remesh.standoff = r["standoff"];
     const json& f = n["fastSummation"];
     const std::string method = f["method"];
     out.fastSummation.method = method == "direct" ? model::FastSummation::Method::Direct

@@ -100,6 +100,7 @@ json summaryJson(const coupling::RunSummary& s, const coupling::RunReference& re
     j["wallTime"] = {{"panels", s.wall.panels}, {"particles", s.wall.particles}, {"structure", s.wall.structure},
                      {"mapping", s.wall.mapping}, {"total", s.wall.total}};
     j["particlesAtEnd"] = s.particlesAtEnd;
+    j["remesh"] = {{"steps", s.remeshes}, {"droppedStrength", s.remeshDroppedStrength}};
     return j;
 }
 
@@ -110,17 +111,21 @@ std::string timeseriesCsv(const std::vector<coupling::StepRecord>& steps, const 
     os << "step,t_s,Fx_N,Fy_N,Fz_N,Mx_Nm,My_Nm,Mz_Nm,CT,Pin_W,motor_angle_rad,motor_torque_Nm,motor_power_W,body_z_m";
     for (const auto& n : ref.trackedNames) os << ",dz_" << n << "_per_c";
     for (const auto& n : ref.ribNames) os << ",pitch_" << n << "_rad";
-    os << ",fsi_iterations,fsi_residual_m,fsi_relative_residual,omega,fsi_converged,newton_iterations,particles,"
-          "wall_panels_s,wall_particles_s,wall_structure_s,wall_mapping_s,wall_total_s\n";
+    os << ",fsi_iterations,fsi_residual_m,fsi_relative_residual,omega,fsi_converged,newton_"
+          "iterations,particles,"
+          "particles_remeshed,wall_panels_s,wall_particles_s,wall_structure_s,wall_mapping_s,wall_"
+          "total_s\n";
     for (const auto& r : steps) {
         os << r.step << ',' << r.time << ',' << r.force.x << ',' << r.force.y << ',' << r.force.z << ',' << r.moment.x << ','
            << r.moment.y << ',' << r.moment.z << ',' << r.thrustCoefficient << ',' << r.inputPower << ',' << r.motorAngle << ','
            << r.motorTorque << ',' << r.motorPower << ',' << r.bodyZ;
         for (double v : r.trackedZ) os << ',' << v;
         for (double v : r.ribPitch) os << ',' << v;
-        os << ',' << r.fsiIterations << ',' << r.fsiResidual << ',' << r.fsiRelativeResidual << ',' << r.omega << ','
-           << (r.fsiConverged ? 1 : 0) << ',' << r.newtonIterations << ',' << r.particles << ',' << r.wall.panels << ','
-           << r.wall.particles << ',' << r.wall.structure << ',' << r.wall.mapping << ',' << r.wall.total << '\n';
+        os << ',' << r.fsiIterations << ',' << r.fsiResidual << ',' << r.fsiRelativeResidual << ','
+           << r.omega << ',' << (r.fsiConverged ? 1 : 0) << ',' << r.newtonIterations << ','
+           << r.particles << ',' << r.particlesRemeshed << ',' << r.wall.panels << ','
+           << r.wall.particles << ',' << r.wall.structure << ',' << r.wall.mapping << ','
+           << r.wall.total << '\n';
     }
     return os.str();
 }
@@ -146,6 +151,7 @@ json timeseriesJson(const std::vector<coupling::StepRecord>& steps, const coupli
     column("fsiResidual", [](const auto& r) { return r.fsiResidual; });
     column("omega", [](const auto& r) { return r.omega; });
     column("particles", [](const auto& r) { return r.particles; });
+    column("particlesRemeshed", [](const auto& r) { return r.particlesRemeshed; });
     j["tracked"] = json::object();
     for (std::size_t k = 0; k < ref.trackedNames.size(); ++k) {
         json a = json::array();

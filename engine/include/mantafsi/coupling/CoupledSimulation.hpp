@@ -44,6 +44,8 @@ struct StepRecord {
     int newtonIterations = 0;      ///< Structural Newton iterations of the accepted trial.
     long particles = 0;            ///< Vortex particles after the step.
     long particlesRemoved = 0;     ///< Removed by box or strength floor in this step.
+    long particlesRemeshed = 0;    ///< Particles redistributed onto the lattice in this step.
+    double remeshDroppedStrength = 0;  ///< |Σα| of the lattice particles dropped, m³/s.
     StageTimes wall;               ///< Wall time per stage.
 };
 
@@ -70,12 +72,11 @@ struct RunReference {
 ///
 /// One `advance()` is one step of SPEC §11: the prescribed motions at t + Δt, the coupling
 /// predictor, iterations of (map d → fluid mesh, panel solve with the particles frozen, loads →
-/// structure, HHT trial step), acceptance, then the wake (panel wake convected, oldest rows
-/// converted to particles, particles advanced over Δt by RK3 with the free stream and the
-/// panel-induced velocity) and the step record. Deviation from §11, documented: the particles
-/// are advanced after the panel wake is convected, both with the body state at t + Δt; the
-/// panel-induced velocity gradient is not added to the particles' stretching (the particles'
-/// own gradient is), since it would need finite differences of the exact panel formulas.
+/// structure, HHT trial step), acceptance, then the wake (panel wake convected, particles
+/// advanced over Δt by RK3 with the free stream and the panels' velocity and velocity gradient,
+/// oldest rows converted to particles, every `remesh.interval` steps the particles away from the
+/// body redistributed onto a lattice) and the step record. Deviation from §11, documented: the
+/// particles are advanced after the panel wake is convected, both with the body state at t + Δt.
 ///
 /// Numerical failures throw mantafsi::NumericalError with the step; the object is then left in
 /// the state of the last accepted step (snapshot() still works). Not thread-safe.

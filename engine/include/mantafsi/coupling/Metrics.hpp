@@ -59,6 +59,8 @@ struct RunSummary {
     long fsiUnconvergedSteps = 0;
     StageTimes wall;                          ///< Summed over the steps.
     long particlesAtEnd = 0;
+    long remeshes = 0;                   ///< Steps that redistributed particles onto the lattice.
+    double remeshDroppedStrength = 0.0;  ///< Σ over those steps of |Σα| dropped, m³/s.
 };
 
 /// Computes the summary of the steps recorded so far. `heavingRoot`: the reference for the

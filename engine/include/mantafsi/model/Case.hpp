@@ -154,6 +154,13 @@ struct Particles {
     Vec3 boxMin{-5.0, -10.0, -10.0};    ///< Removal box, m (relative to the body at t = 0).
     Vec3 boxMax{50.0, 10.0, 10.0};      ///< m.
     int wakePanelRows = 1;              ///< Doublet-panel rows kept behind the edge before conversion.
+    /// Redistribution onto a lattice away from the body (vortex/Remesh.hpp).
+    struct Remesh {
+        int interval = 5;       ///< Every this many steps; 0 = never.
+        Real spacing = 1.0;     ///< Lattice spacing / median core size.
+        Real threshold = 1e-4;  ///< Drop lattice particles below this fraction of the strongest.
+        Real standoff = 8.0;    ///< Untouched band around body and fresh particles, median cores.
+    } remesh;
 };
 
 /// Fast-summation accuracy controls.

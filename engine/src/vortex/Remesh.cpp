@@ -102,15 +102,15 @@ RemeshReport remesh(ParticleSet& particles, const RemeshOptions& options) {
     }
     particles.keepIf(keep);
     Real largest = 0.0;
-    Real meanCore = 0.0;
-    Real meanWeight = 0.0;
+    Real coreSum = 0.0;
+    Real coreWeight = 0.0;
     for (const Node& node : nodes) {
         largest = std::fmax(largest, norm(node.alpha));
-        meanCore += node.coreSum;
-        meanWeight += node.coreWeight;
+        coreSum += node.coreSum;
+        coreWeight += node.coreWeight;
     }
     // Cores of nodes no strength reached (all-zero particles): the mean of all moved cores.
-    const Real fallbackCore = meanWeight > 0.0 ? meanCore / meanWeight : h;
+    const Real fallbackCore = coreWeight > 0.0 ? coreSum / coreWeight : h;
     const Real floor = options.threshold * largest;
     particles.reserve(particles.size() + nodes.size());
     for (const Node& node : nodes) {

@@ -111,10 +111,9 @@ std::string timeseriesCsv(const std::vector<coupling::StepRecord>& steps, const 
     os << "step,t_s,Fx_N,Fy_N,Fz_N,Mx_Nm,My_Nm,Mz_Nm,CT,Pin_W,motor_angle_rad,motor_torque_Nm,motor_power_W,body_z_m";
     for (const auto& n : ref.trackedNames) os << ",dz_" << n << "_per_c";
     for (const auto& n : ref.ribNames) os << ",pitch_" << n << "_rad";
-    os << ",fsi_iterations,fsi_residual_m,fsi_relative_residual,omega,fsi_converged,newton_"
-          "iterations,particles,"
-          "particles_remeshed,wall_panels_s,wall_particles_s,wall_structure_s,wall_mapping_s,wall_"
-          "total_s\n";
+    os << ",fsi_iterations,fsi_residual_m,fsi_relative_residual,omega,fsi_converged,"
+          "newton_iterations,particles,particles_remeshed,"
+          "wall_panels_s,wall_particles_s,wall_structure_s,wall_mapping_s,wall_total_s\n";
     for (const auto& r : steps) {
         os << r.step << ',' << r.time << ',' << r.force.x << ',' << r.force.y << ',' << r.force.z << ',' << r.moment.x << ','
            << r.moment.y << ',' << r.moment.z << ',' << r.thrustCoefficient << ',' << r.inputPower << ',' << r.motorAngle << ','

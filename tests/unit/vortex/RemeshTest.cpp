@@ -57,8 +57,6 @@ TEST(Remesh, KeepsTotalStrengthImpulseAndSecondMomentsToRoundOff) {
     RemeshOptions o;
     o.spacing = 0.1;
     o.threshold = 0.0;
-    o.keepMin = {1, 1, 1};  // empty keep box
-    o.keepMax = {-1, -1, -1};
     const RemeshReport r = remesh(p, o);
     EXPECT_EQ(r.moved, 500u);
     EXPECT_EQ(r.dropped, 0u);
@@ -83,8 +81,6 @@ TEST(Remesh, ParticlesOnTheLatticeAreReproduced) {
     RemeshOptions o;
     o.spacing = h;
     o.threshold = 1e-10;
-    o.keepMin = {1, 1, 1};
-    o.keepMax = {-1, -1, -1};
     const RemeshReport r = remesh(p, o);
     EXPECT_EQ(r.moved, 2u);
     ASSERT_EQ(p.size(), 2u) << "a particle on a node lands on that node alone";

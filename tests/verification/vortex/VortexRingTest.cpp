@@ -91,8 +91,6 @@ TEST(VortexRing, RemeshedEveryFiveStepsKeepsTheSpeedRadiusAndImpulse) {
         RemeshOptions o;
         o.spacing = solver.particles().eps()[0];
         o.threshold = 1e-4;
-        o.keepMin = {1, 1, 1};  // empty: every particle is redistributed
-        o.keepMax = {-1, -1, -1};
         Run r;
         const Real i0 = solver.diagnostics().linearImpulse.z;
         std::vector<Real> ts, zs;

@@ -14,8 +14,9 @@ struct RemeshOptions {
     /// Lattice particles with |alpha| at or below this fraction of the largest node's are dropped
     /// (the strength they carried is reported).
     Real threshold = 1e-4;
-    Vec3 keepMin{};  ///< Particles inside [keepMin, keepMax] stay as they are (inertial frame).
-    Vec3 keepMax{};
+    /// Particles inside [keepMin, keepMax] stay as they are (inertial frame); empty by default.
+    Vec3 keepMin{1e300, 1e300, 1e300};
+    Vec3 keepMax{-1e300, -1e300, -1e300};
 };
 
 /// What one redistribution did.

@@ -61,10 +61,7 @@ vortex::RemeshReport remeshFarWake(vortex::ParticleSet& particles,
                                    const vortex::ParticleSet& fresh,
                                    const model::Particles::Remesh& rm) {
     if (particles.size() == 0) return {};
-    std::vector<Real> cores(particles.eps());
-    std::nth_element(cores.begin(), cores.begin() + static_cast<std::ptrdiff_t>(cores.size() / 2),
-                     cores.end());
-    const Real core = cores[cores.size() / 2];
+    const Real core = particles.medianCore();
     Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
     const auto grow = [&](const Vec3& p) {
         for (int d = 0; d < 3; ++d) {

@@ -1,5 +1,7 @@
 #include "mantafsi/vortex/ParticleSet.hpp"
 
+#include <algorithm>
+
 #include "mantafsi/core/Error.hpp"
 
 namespace mantafsi::vortex {
@@ -58,6 +60,16 @@ Vec3 ParticleSet::totalVorticity() const {
         s += Vec3{ax_[i], ay_[i], az_[i]};
     }
     return s;
+}
+
+Real ParticleSet::medianCore() const {
+    if (eps_.empty()) {
+        return 0.0;
+    }
+    std::vector<Real> cores(eps_);
+    const auto mid = cores.begin() + static_cast<std::ptrdiff_t>(cores.size() / 2);
+    std::nth_element(cores.begin(), mid, cores.end());
+    return *mid;
 }
 
 Vec3 ParticleSet::linearImpulse() const {

@@ -5,6 +5,16 @@
 namespace mantafsi::vortex {
 namespace {
 
+TEST(ParticleSet, MedianCoreIsTheMiddleCoreInAnyOrder) {
+    ParticleSet p;
+    EXPECT_EQ(p.medianCore(), 0.0);
+    for (Real e : {0.4, 0.1, 0.3, 0.2, 0.5}) {
+        p.add({0, 0, 0}, {0, 0, 1}, e);
+    }
+    EXPECT_EQ(p.medianCore(), 0.3);
+    EXPECT_EQ(p.eps()[0], 0.4) << "the particles' own order is untouched";
+}
+
 TEST(ParticleSet, AddKeepAndDiagnostics) {
     ParticleSet p;
     p.reserve(4);

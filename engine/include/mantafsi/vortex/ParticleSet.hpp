@@ -86,6 +86,8 @@ class ParticleSet {
     Vec3 totalVorticity() const;
     /// Linear impulse 1/2 sum_i x_i x alpha_i [m^4/s] (per unit density, SPEC §3.3).
     Vec3 linearImpulse() const;
+    /// Median core size eps [m] (the upper median for an even count); 0 when empty.
+    Real medianCore() const;
 
     /// Raw SoA arrays (mutable); the integrator updates them in place.
     std::vector<Real>& x() { return x_; }

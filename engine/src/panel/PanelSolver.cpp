@@ -544,6 +544,23 @@ void PanelSolver::acceptStep(const StepResult& result,
     if (te_.empty()) {
         return;
     }
+    {
+        WakeState state;
+        state.collocation.resize(shapes_.size());
+        for (int i = 0; i < panelCount(); ++i) {
+            state.collocation[static_cast<std::size_t>(i)] = centroid(i);
+        }
+        state.rows.emplace_back();
+        buildKuttaRow(rotation_, lastKuttaLength_, state.rows.back());
+        for (int r = 0; r < wakeRowCount(); ++r) {
+            state.rows.emplace_back();
+            for (int s = 0; s < wakeSegmentCount(); ++s) {
+                state.rows.back().push_back(wakePanel(r, s));
+            }
+        }
+        wakeHistory_.insert(wakeHistory_.begin(), std::move(state));
+        wakeHistory_.resize(muHistory_.size());
+    }
     // Move every free wake node, plus the end of this step's Kutta row, which becomes the
     // downstream edge of the newest free row (its upstream edge stays attached to the body).
     const std::size_t nst = stationNode_.size();
@@ -564,6 +581,45 @@ void PanelSolver::acceptStep(const StepResult& result,
         freeLines_.begin(),
         std::vector<Vec3>(pts.begin(), pts.begin() + static_cast<std::ptrdiff_t>(nst)));
     rowMu_.insert(rowMu_.begin(), result.kuttaMu);
+}
+
+void PanelSolver::removeFromMuHistory(int firstRow, int endRow) {
+    const Real far = opt_.farFieldRatio;
+    const int n = panelCount();
+    for (std::size_t h = 0; h < muHistory_.size() && h < wakeHistory_.size(); ++h) {
+        const WakeState& state = wakeHistory_[h];
+        // Free row r now was entry r - h of the wake that history entry h was solved with
+        // (entry 0: the Kutta row; acceptStep has shed one row since entry 0 was solved).
+        std::vector<const PanelShape*> shapes;
+        std::vector<Real> strengths;
+        for (int r = firstRow; r < endRow; ++r) {
+            const int entry = r - static_cast<int>(h);
+            if (entry < 0 || entry >= static_cast<int>(state.rows.size())) {
+                continue;
+            }
+            const auto& row = state.rows[static_cast<std::size_t>(entry)];
+            for (std::size_t s = 0; s < row.size(); ++s) {
+                shapes.push_back(&row[s]);
+                strengths.push_back(rowMu_[static_cast<std::size_t>(r)][s]);
+            }
+        }
+        std::vector<Real>& mu = muHistory_[h];
+        const auto nw = static_cast<std::ptrdiff_t>(shapes.size());
+        // The same sum the solve put on its right-hand side (or, for the Kutta row, into A).
+#pragma omp parallel for schedule(static)
+        for (int i = 0; i < n; ++i) {
+            const Vec3& x = state.collocation[static_cast<std::size_t>(i)];
+            Real phi = 0.0;
+            for (std::ptrdiff_t w = 0; w < nw; ++w) {
+                Real d = doubletPotential(*shapes[static_cast<std::size_t>(w)], x, far);
+                if (symmetric_) {
+                    d += doubletPotential(*shapes[static_cast<std::size_t>(w)], mirrorY(x), far);
+                }
+                phi += d * strengths[static_cast<std::size_t>(w)];
+            }
+            mu[static_cast<std::size_t>(i)] -= phi;
+        }
+    }
 }
 
 WakeParticles PanelSolver::convertOldestWakeRows(int rowsToKeep, Real coreSize, bool includeImage) {
@@ -637,6 +693,7 @@ WakeParticles PanelSolver::convertOldestWakeRows(int rowsToKeep, Real coreSize, 
             out.coreSize.push_back(out.coreSize[k]);
         }
     }
+    removeFromMuHistory(rowsToKeep, rows);
     freeLines_.resize(static_cast<std::size_t>(rowsToKeep));
     rowMu_.resize(static_cast<std::size_t>(rowsToKeep));
     return out;

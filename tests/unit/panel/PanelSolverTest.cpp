@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "PanelTestMeshes.hpp"
@@ -197,6 +198,85 @@ TEST(PanelSolver, WakeParticlesInduceTheVelocityOfTheWakePanelsTheyReplace) {
     }
     constexpr double kRoundOff = 1e-12;
     EXPECT_LT(norm(total), kRoundOff);
+}
+
+// Once wake rows are particles their field reaches the body as an external velocity and μ no
+// longer holds their potential. The pressure must not see that as a change of μ in time: a wing
+// that converts its oldest rows (and is handed their velocity, frozen in the free stream as the
+// rows of a twin that keeps them are convected) gets the twin's pressure.
+TEST(PanelSolver, ConvertingWakeRowsLeavesThePressureAsWithThePanels) {
+    const auto mesh = testing::rectangularWing(1.0, 3.0, 0.06, 10, 6, true);
+    constexpr double kU = 1.0, kDt = 0.1, kH0 = 0.1, kOmega = 1.0;
+    PanelSolver kept(mesh);
+    PanelSolver converted(mesh);
+    const WakeVelocityFunction freeStream = [&](std::span<const Vec3> p, std::span<Vec3> u) {
+        for (std::size_t k = 0; k < p.size(); ++k) {
+            u[k] = {kU, 0.0, 0.0};
+        }
+    };
+    std::vector<Vec3> bodyVelocity(static_cast<std::size_t>(kept.panelCount()));
+    auto input = [&](int n) {
+        std::fill(bodyVelocity.begin(), bodyVelocity.end(),
+                  Vec3{0.0, 0.0, -kH0 * kOmega * std::sin(kOmega * n * kDt)});
+        StepInput in;
+        in.dt = kDt;
+        in.freeStream = {kU, 0.0, 0.0};
+        in.panelVelocity = bodyVelocity;
+        return in;
+    };
+    auto place = [&](PanelSolver& s, int n) {
+        std::vector<Vec3> nodes = mesh.nodes;
+        for (auto& x : nodes) {
+            x.z += kH0 * std::cos(kOmega * n * kDt);
+        }
+        s.setNodePositions(nodes);
+    };
+    constexpr int kSteps = 20;
+    for (int n = 1; n <= kSteps; ++n) {
+        for (PanelSolver* s : {&kept, &converted}) {
+            place(*s, n);
+            s->acceptStep(s->solve(input(n)), kDt, freeStream);
+        }
+    }
+    // The converted rows' velocity at next step's collocation points (acceptStep has carried
+    // the rows to where they are then): the induced velocity before less after conversion.
+    place(converted, kSteps + 1);
+    std::vector<Vec3> at(static_cast<std::size_t>(converted.panelCount()));
+    for (int i = 0; i < converted.panelCount(); ++i) {
+        at[static_cast<std::size_t>(i)] = converted.centroid(i);
+    }
+    std::vector<Vec3> before(at.size()), after(at.size());
+    converted.inducedVelocity(at, before);
+    constexpr int kKeep = 8;
+    converted.convertOldestWakeRows(kKeep, 0.0, true);
+    converted.inducedVelocity(at, after);
+    StepInput in = input(kSteps + 1);
+    place(kept, kSteps + 1);
+    const StepResult ref = kept.solve(in);
+    std::vector<Vec3> rowsVelocity(at.size());
+    for (std::size_t i = 0; i < at.size(); ++i) {
+        rowsVelocity[i] = before[i] - after[i];
+    }
+    in.externalVelocity = rowsVelocity;
+    place(converted, kSteps + 1);
+    const StepResult got = converted.solve(in);
+    double worst = 0.0, scale = 0.0;
+    for (std::size_t i = 0; i < at.size(); ++i) {
+        worst = std::max(worst, std::abs(got.pressure[i] - ref.pressure[i]));
+        scale = std::max(scale, std::abs(ref.pressure[i]));
+    }
+    std::printf("rows converted %d rows behind the edge: max |dp| = %.3g Pa of max |p| %.3g Pa\n",
+                kKeep, worst, scale);
+    std::printf("lift %.6g N with the panels, %.6g N converted\n", ref.forceWithImage.z,
+                got.forceWithImage.z);
+    // Left: the discrete Dirichlet and Neumann forms of the same field and ½ρ|u|² of the
+    // converted rows' velocity (0.15 % of the lift; 2.1 % with their potential left in the past
+    // μ).
+    constexpr double kPressureTolerance = 0.01;
+    constexpr double kLiftTolerance = 0.005;
+    EXPECT_LT(worst, kPressureTolerance * scale);
+    EXPECT_NEAR(got.forceWithImage.z, ref.forceWithImage.z,
+                kLiftTolerance * std::abs(ref.forceWithImage.z));
 }
 
 TEST(PanelSolver, InducedVelocityAroundASphereMatchesTheDipoleFlow) {

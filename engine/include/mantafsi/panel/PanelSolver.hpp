@@ -178,6 +178,17 @@ class PanelSolver {
     /// Zero-strength edges are skipped. `coreSize` (m) > 0 sets every ε; ≤ 0 uses the edge
     /// length. With `includeImage` the mirror image (x, −y, z), α → (−αx, αy, −αz) is appended
     /// for symmetric bodies.
+    ///
+    /// The accepted μ of the last steps (the history ∂μ/∂t is taken from) lose the converted
+    /// rows' potential at the collocation points: μ is the total perturbation potential on the
+    /// surface, and once the rows are particles their field reaches the panels as an external
+    /// velocity instead, so the next solve's μ lacks that potential. Left in the history, the
+    /// drop would read as ∂μ/∂t = −φ_row/Δt in the Bernoulli pressure, every step. Each past μ
+    /// loses the rows' potential as they were when it was solved (at the last accepted step a
+    /// row was one row younger, the newest row then the Kutta row), so the rows' own motion
+    /// leaves ∂μ/∂t too: from then on the particles' external velocity in the pressure's
+    /// reference velocity accounts for it (the first-order part of their potential's rate for a
+    /// wake carried by the free stream).
     WakeParticles convertOldestWakeRows(int rowsToKeep, Real coreSize, bool includeImage);
 
     /// The body sources and doublets, the Kutta row and the free wake of the last solve() as a
@@ -221,6 +232,10 @@ class PanelSolver {
     Real kuttaLength(const StepInput& input) const;
     std::vector<Vec3> kuttaEndLine(const Eigen::Matrix3d& rotation, Real length) const;
     void foldKutta(Eigen::MatrixXd& A, const Eigen::MatrixXd& C) const;
+    /// Subtracts the potential of free wake rows [firstRow, endRow) from every accepted μ kept
+    /// for ∂μ/∂t, each with the rows and collocation points it was solved with (see
+    /// convertOldestWakeRows).
+    void removeFromMuHistory(int firstRow, int endRow);
     void surfaceGradient(const std::vector<Real>& mu, std::vector<Vec3>& grad) const;
 
     PanelOptions opt_;
@@ -256,6 +271,13 @@ class PanelSolver {
     std::vector<Real> mu_, sigma_;              // last solve's strengths
     std::vector<std::vector<Real>> muHistory_;  // accepted μ, newest first (≤ 2)
     std::vector<Real> dtHistory_;               // accepted Δt, newest first
+    /// The wake and collocation points each muHistory_ entry was solved with: the Kutta row
+    /// (entry 0) and the free rows, so a row's potential can later be taken out of that μ.
+    struct WakeState {
+        std::vector<Vec3> collocation;
+        std::vector<std::vector<PanelShape>> rows;
+    };
+    std::vector<WakeState> wakeHistory_;  // newest first, alongside muHistory_
 };
 
 }  // namespace mantafsi::panel

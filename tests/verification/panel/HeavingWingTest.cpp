@@ -1,5 +1,5 @@
 // Unsteady panel wake: a large-aspect-ratio wing in pure heave against Theodorsen's lift and
-// Garrick's mean thrust (issue 3, test 4).
+// Garrick's mean thrust and input power (issue 3, test 4).
 //
 // Set-up: rectangular wing, chord c = 1 m, semi-span 6 c (AR 12) on the symmetry plane y = 0,
 // NACA 0006 section, U = 1 m/s, root-to-tip rigid heave h(t) = h₀ cos ωt (h₀ = 0.05 c, so
@@ -46,6 +46,7 @@ Complex theodorsen(double k) {
 struct HeaveLoads {
     Complex lift;   // complex amplitude of the sectional C_l, C_l(t) = Re(Ĉ e^{iωt})
     double thrust;  // mean sectional C_t = −F̄x / (½ρU²c)
+    double power;   // mean sectional C_p = −(F·v)‾ / (½ρU³c)
 };
 
 HeaveLoads simulateHeave(double k) {
@@ -69,6 +70,7 @@ HeaveLoads simulateHeave(double k) {
     std::vector<Vec3> nodes = mesh.nodes;
     Complex lift = 0.0;
     double thrust = 0.0;
+    double power = 0.0;
     for (int n = 1; n <= kStepsPerPeriod * kPeriods; ++n) {
         const double t = n * dt;
         const double h = kH0 * std::cos(omega * t);
@@ -85,11 +87,14 @@ HeaveLoads simulateHeave(double k) {
         const StepResult r = solver.solve(in);
         if (n > kStepsPerPeriod * (kPeriods - 1)) {
             Vec3 f{};
+            double work = 0.0;
             for (int i = 0; i < solver.panelCount(); ++i) {
                 if (solver.centroid(i).y < stripWidth) {
                     f += r.panelForce[i];
+                    work -= dot(r.panelForce[i], vb[static_cast<std::size_t>(i)]);
                 }
             }
+            power += work / (q * kU * kChord * stripWidth) / kStepsPerPeriod;
             const double cl = f.z / (q * kChord * stripWidth);
             const double ct = -f.x / (q * kChord * stripWidth);
             // Rectangle rule over one period: exact for the harmonics of a periodic signal.
@@ -99,7 +104,7 @@ HeaveLoads simulateHeave(double k) {
         solver.acceptStep(r, dt, convect);
     }
     EXPECT_EQ(solver.factorizationCount(), 1) << "rigid heave must reuse the LU";
-    return {lift, thrust};
+    return {lift, thrust, power};
 }
 
 void checkAgainstTheory(double k) {
@@ -119,6 +124,11 @@ void checkAgainstTheory(double k) {
         "phase error %.2f deg; mean C_t = %.6f (Garrick %.6f, ratio %.3f)\n",
         k, C.real(), C.imag(), std::abs(sim.lift), std::abs(clTheory), ampRatio, phaseDeg,
         sim.thrust, ctTheory, sim.thrust / ctTheory);
+    // Garrick's mean input power: C_p = π k² (h₀/b)² F, so η = (F² + G²) / F.
+    const double cpTheory = std::numbers::pi * k * k * kH0OverB * kH0OverB * C.real();
+    std::printf(
+        "heave k = %.2f: mean C_p = %.6f (Garrick %.6f, ratio %.3f), eta %.4f (Garrick %.4f)\n", k,
+        sim.power, cpTheory, sim.power / cpTheory, sim.thrust / sim.power, ctTheory / cpTheory);
     // Issue 3, test 4 tolerances.
     constexpr double kLiftAmplitudeTolerance = 0.10;
     constexpr double kLiftPhaseToleranceDeg = 10.0;
@@ -126,6 +136,10 @@ void checkAgainstTheory(double k) {
     EXPECT_NEAR(ampRatio, 1.0, kLiftAmplitudeTolerance);
     EXPECT_NEAR(phaseDeg, 0.0, kLiftPhaseToleranceDeg);
     EXPECT_NEAR(sim.thrust / ctTheory, 1.0, kThrustTolerance);
+    // The power the wing puts into the flow, the denominator of every efficiency the coupled
+    // runs report: measured 1.4 % (k = 0.5) and 2.5 % (k = 1) above Garrick.
+    constexpr double kPowerTolerance = 0.05;
+    EXPECT_NEAR(sim.power / cpTheory, 1.0, kPowerTolerance);
 }
 
 TEST(PanelSolver, HeavingWingAtReducedFrequencyHalfMatchesTheodorsenAndGarrick) {

@@ -431,6 +431,7 @@ struct CoupledSimulation::Impl {
         for (const auto& tp : kase.outputs.trackedPoints) ref.trackedNames.push_back(tp.name);
         for (const auto& rib : structure.ribs) ref.ribNames.push_back("rib" + std::to_string(rib.beamId));
         ref.panels = static_cast<int>(kase.panelCount());
+        ref.wakePanelRows = wakePanelRows();
         ref.interfacePoints = static_cast<int>(sources0.size());
         for (int t = 0; mapping && t < mapping->targetCount(); ++t)
             for (int q = 0; q < mapping->sourceCount(); ++q) ref.mappingMaxWeight = std::max(ref.mappingMaxWeight, std::abs(mapping->weight(t, q)));
@@ -555,6 +556,21 @@ struct CoupledSimulation::Impl {
     double ribPitchNow(const RibInfo& rib) const {
         const Vec3 d = nodePosition(rib.tip) - nodePosition(rib.root);
         return std::atan2(-d.z, d.x);
+    }
+
+    /// The case's wake panel rows, or (auto) the fewest whose length |V∞| Δt each reaches
+    /// kAutoWakePanelCores particle cores behind the edge: particles born closer than a few
+    /// cores to the edge misrepresent the shed vorticity's pull on the body (their Gaussian
+    /// cores reach over the trailing-edge panels). Measured on heathcote-wing held rigid at
+    /// 0.5 Hz, Δt 0.0144 s: η 1.10 / 0.74 / 0.56 / 0.527 / 0.515 with the particles born
+    /// 0.11 / 0.34 / 1.0 / 1.5 / 2.1 cores behind the edge; at Δt 0.05 s 0.5115 at 4 cores
+    /// against 0.5117 with a wake of panels only.
+    int wakePanelRows() const {
+        const int rows = kase.numerics.particles.wakePanelRows;
+        const double rowLength = norm(kase.flow.freeStream) * kase.numerics.timeStep;
+        if (rows > 0 || rowLength <= 0.0) return std::max(rows, 1);
+        const double core = kase.numerics.particles.coreSizeFactor * meanTrailingEdgeSpacing(nodes0);
+        return std::max(1, static_cast<int>(std::ceil(kAutoWakePanelCores * core / rowLength - 1e-9)));
     }
 
     /// Mean length of the trailing-edge segments for node positions `x`, m (the spanwise size of
@@ -763,7 +779,7 @@ struct CoupledSimulation::Impl {
             // Core spreading (Leonard 1980): ε² grows by 2νΔt, the Gaussian's exact viscous decay.
             for (auto& e : wake.particles().eps()) e = std::sqrt(e * e + 2.0 * kase.flow.kinematicViscosity * dt);
         }
-        const panel::WakeParticles shed = panels->convertOldestWakeRows(kase.numerics.particles.wakePanelRows,
+        const panel::WakeParticles shed = panels->convertOldestWakeRows(ref.wakePanelRows,
                                                                         kase.numerics.particles.coreSizeFactor * meanTrailingEdgeSpacing(nodesNow),
                                                                         surface.mesh.symmetricAboutY0);
         vortex::ParticleSet fresh;

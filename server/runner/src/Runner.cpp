@@ -82,7 +82,8 @@ json summaryJson(const coupling::RunSummary& s, const coupling::RunReference& re
     j["endTime"] = s.endTime;
     j["reference"] = {{"speed", ref.speed}, {"density", ref.density}, {"span", ref.span}, {"meanChord", ref.meanChord},
                       {"rootChord", ref.rootChord}, {"frequency", ref.frequency}, {"panels", ref.panels},
-                      {"interfacePoints", ref.interfacePoints}, {"mappingMaxWeight", ref.mappingMaxWeight}};
+                      {"interfacePoints", ref.interfacePoints}, {"mappingMaxWeight", ref.mappingMaxWeight},
+                      {"wakePanelRows", ref.wakePanelRows}};
     j["lastCycle"] = s.lastCycle ? averagesJson(*s.lastCycle) : json(nullptr);
     j["allCycles"] = s.allCycles ? averagesJson(*s.allCycles) : json(nullptr);
     j["thrustCoefficient"] = s.lastCycle ? json(s.lastCycle->thrustCoefficient) : json(nullptr);

@@ -65,7 +65,14 @@ struct RunReference {
     /// amplified at a fluid node. O(1) for a well-spread interface; near-coincident interface
     /// points make it large.
     double mappingMaxWeight = 0.0;
+    /// Doublet-panel wake rows kept behind the trailing edge before they become particles: the
+    /// case's `wakePanelRows`, or for 0 (auto) the fewest rows of |V∞| Δt that reach
+    /// kAutoWakePanelCores particle cores behind the edge.
+    int wakePanelRows = 0;
 };
+
+/// Auto `wakePanelRows`: the panel wake reaches this many particle core radii behind the edge.
+inline constexpr double kAutoWakePanelCores = 4.0;
 
 /// The strongly coupled simulation of one case: panels + vortex-particle wake, flexible
 /// multibody structure, RBF mapping, Dirichlet–Neumann coupling (SPEC §11).

@@ -153,7 +153,7 @@ struct Particles {
     Real strengthFloor = 1.0e-12;       ///< Particles with |α| below this (m³/s) are removed.
     Vec3 boxMin{-5.0, -10.0, -10.0};    ///< Removal box, m (relative to the body at t = 0).
     Vec3 boxMax{50.0, 10.0, 10.0};      ///< m.
-    int wakePanelRows = 1;              ///< Doublet-panel rows kept behind the edge before conversion.
+    int wakePanelRows = 0;              ///< Doublet-panel rows kept behind the edge before conversion; 0 = auto.
     /// Redistribution onto a lattice away from the body (vortex/Remesh.hpp).
     struct Remesh {
         int interval = 5;       ///< Every this many steps; 0 = never.

@@ -283,7 +283,6 @@ StepResult PanelSolver::solve(const StepInput& input) {
     StepResult out;
     const auto tStart = std::chrono::steady_clock::now();
     const Real L = te_.empty() ? 0.0 : kuttaLength(input);
-    const Real far = opt_.farFieldRatio;
 
     // 1. Matrices: reuse while the body moved rigidly since the last assembly. The body's
     // rotation (which turns the Kutta row with it) is the best fit from the reference mesh to
@@ -313,11 +312,7 @@ StepResult PanelSolver::solve(const StepInput& input) {
         for (int i = 0; i < n; ++i) {
             const Vec3 x{cx_[i], cy_[i], cz_[i]};
             for (int s = 0; s < ns; ++s) {
-                Real d = doubletPotential(row[static_cast<std::size_t>(s)], x, far);
-                if (symmetric_) {
-                    d += doubletPotential(row[static_cast<std::size_t>(s)], mirrorY(x), far);
-                }
-                C_(i, s) = d;
+                C_(i, s) = doubletPotentialWithImage(row[static_cast<std::size_t>(s)], x);
             }
         }
         assembledKuttaLength_ = L;
@@ -358,11 +353,7 @@ StepResult PanelSolver::solve(const StepInput& input) {
             const Vec3 x{cx_[i], cy_[i], cz_[i]};
             Real acc = 0.0;
             for (int w = 0; w < nw; ++w) {
-                Real d = doubletPotential(wake[w], x, far);
-                if (symmetric_) {
-                    d += doubletPotential(wake[w], mirrorY(x), far);
-                }
-                acc += d * wmu[w];
+                acc += doubletPotentialWithImage(wake[w], x) * wmu[w];
             }
             rhs(i) -= acc;
         }
@@ -583,8 +574,15 @@ void PanelSolver::acceptStep(const StepResult& result,
     rowMu_.insert(rowMu_.begin(), result.kuttaMu);
 }
 
+Real PanelSolver::doubletPotentialWithImage(const PanelShape& p, const Vec3& x) const {
+    Real d = doubletPotential(p, x, opt_.farFieldRatio);
+    if (symmetric_) {
+        d += doubletPotential(p, mirrorY(x), opt_.farFieldRatio);
+    }
+    return d;
+}
+
 void PanelSolver::removeFromMuHistory(int firstRow, int endRow) {
-    const Real far = opt_.farFieldRatio;
     const int n = panelCount();
     for (std::size_t h = 0; h < muHistory_.size() && h < wakeHistory_.size(); ++h) {
         const WakeState& state = wakeHistory_[h];
@@ -611,11 +609,8 @@ void PanelSolver::removeFromMuHistory(int firstRow, int endRow) {
             const Vec3& x = state.collocation[static_cast<std::size_t>(i)];
             Real phi = 0.0;
             for (std::ptrdiff_t w = 0; w < nw; ++w) {
-                Real d = doubletPotential(*shapes[static_cast<std::size_t>(w)], x, far);
-                if (symmetric_) {
-                    d += doubletPotential(*shapes[static_cast<std::size_t>(w)], mirrorY(x), far);
-                }
-                phi += d * strengths[static_cast<std::size_t>(w)];
+                phi += doubletPotentialWithImage(*shapes[static_cast<std::size_t>(w)], x) *
+                       strengths[static_cast<std::size_t>(w)];
             }
             mu[static_cast<std::size_t>(i)] -= phi;
         }

@@ -232,6 +232,8 @@ class PanelSolver {
     Real kuttaLength(const StepInput& input) const;
     std::vector<Vec3> kuttaEndLine(const Eigen::Matrix3d& rotation, Real length) const;
     void foldKutta(Eigen::MatrixXd& A, const Eigen::MatrixXd& C) const;
+    /// Potential at x of a unit doublet on p and, for a symmetric body, on its mirror image.
+    Real doubletPotentialWithImage(const PanelShape& p, const Vec3& x) const;
     /// Subtracts the potential of free wake rows [firstRow, endRow) from every accepted μ kept
     /// for ∂μ/∂t, each with the rows and collocation points it was solved with (see
     /// convertOldestWakeRows).

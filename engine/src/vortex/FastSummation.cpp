@@ -184,6 +184,7 @@ const Tables& tablesFor(int p) {
 struct Cell {
     Real c[3] = {0, 0, 0};  // expansion centre (centre of the tight bounding box)
     Real radius = 0;        // max distance of a point from c
+    Real half[3] = {0, 0, 0};  // half-extents of the tight bounding box
     Real epsMax = 0;        // largest core in the cell (0 for plain targets)
     std::size_t begin = 0, end = 0;
     int child[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
@@ -298,6 +299,7 @@ struct Tree {
             }
             for (int d = 0; d < 3; ++d) {
                 c.c[d] = 0.5 * (l[d] + u[d]);
+                c.half[d] = 0.5 * (u[d] - l[d]);
             }
             Real r2 = 0.0;
             for (std::size_t k = c.begin; k < c.end; ++k) {
@@ -493,7 +495,16 @@ void FastSummation::run(const SourcesView& src,
         const Real dy = A.c[1] - B.c[1];
         const Real dz = A.c[2] - B.c[2];
         const Real d = std::sqrt(dx * dx + dy * dy + dz * dz);
-        const Real gap = d - A.radius - B.radius;
+        // A lower bound on the distance of any two of the cells' points: the larger of the
+        // bounding spheres' and the bounding boxes' gaps (for face neighbours of equal cubes the
+        // spheres' falls short by (sqrt(3) - 1) widths, which filled the near lists).
+        const Real offset[3] = {dx, dy, dz};
+        Real boxGap2 = 0.0;
+        for (int k = 0; k < 3; ++k) {
+            const Real g = std::abs(offset[k]) - A.half[k] - B.half[k];
+            boxGap2 += g > 0.0 ? g * g : 0.0;
+        }
+        const Real gap = std::max(d - A.radius - B.radius, std::sqrt(boxGap2));
         const Real core = std::max(B.epsMax, A.epsMax);
         if (A.radius + B.radius < theta * d && gap > rhoCut * core) {
             if (!far) {

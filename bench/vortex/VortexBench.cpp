@@ -11,11 +11,12 @@
 namespace mantafsi::vortex {
 namespace {
 
-/// Uniform cube [-1,1]^3 with cores eps = 1.5 mean spacings (overlapping, as in a real wake).
-ParticleSet cube(std::size_t n, unsigned seed) {
+/// Uniform cube [-1,1]^3 with cores eps = `overlap` mean spacings (1.5: overlapping, as in a real
+/// wake).
+ParticleSet cube(std::size_t n, unsigned seed, Real overlap = 1.5) {
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<Real> u(-1.0, 1.0);
-    const Real eps = 1.5 * 2.0 / std::cbrt(static_cast<Real>(n));
+    const Real eps = overlap * 2.0 / std::cbrt(static_cast<Real>(n));
     ParticleSet p;
     p.reserve(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -109,6 +110,19 @@ void BM_FastSettings(benchmark::State& state) {
 }
 BENCHMARK(BM_FastSettings)
     ->ArgsProduct({{100000}, {0, 1}, {6, 7, 9}, {4, 6}, {64}})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
+
+/// The cube's cost against the cores' overlap (args {N, 100 x cores in mean spacings}): the near
+/// field holds (5.55 eps)^3 4 pi / 3 neighbours a particle, so its cost grows as the overlap cubed.
+void BM_FastCubeOverlap(benchmark::State& state) {
+    omp_set_num_threads(1);
+    const auto n = static_cast<std::size_t>(state.range(0));
+    measure(state, cube(n, 2, static_cast<Real>(state.range(1)) / 100.0), {});
+}
+BENCHMARK(BM_FastCubeOverlap)
+    ->ArgsProduct({{100000}, {100, 125, 150}})
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
     ->Iterations(1);

@@ -116,13 +116,16 @@ BENCHMARK(BM_FastSettings)
 
 /// The cube's cost against the cores' overlap (args {N, 100 x cores in mean spacings}): the near
 /// field holds (5.55 eps)^3 4 pi / 3 neighbours a particle, so its cost grows as the overlap cubed.
+/// Cores of 0.25 spacings are the singular limit: their 5.55-core radius (1.4 spacings) lies
+/// inside the leaves' own neighbourhood, so what is left is the tree's near field and the
+/// translations, the work of a singular FMM on the same points.
 void BM_FastCubeOverlap(benchmark::State& state) {
     omp_set_num_threads(1);
     const auto n = static_cast<std::size_t>(state.range(0));
     measure(state, cube(n, 2, static_cast<Real>(state.range(1)) / 100.0), {});
 }
 BENCHMARK(BM_FastCubeOverlap)
-    ->ArgsProduct({{100000}, {100, 125, 150}})
+    ->ArgsProduct({{100000}, {25, 100, 125, 150}})
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
     ->Iterations(1);

@@ -50,13 +50,19 @@ struct Tables {
     std::vector<std::array<int, 3>> minusTwo;  // idx(n - 2 e_i) or -1
     std::vector<int> monoParent;               // idx(n - e_axis) for the monomial recursion
     std::vector<int> monoAxis;                 // axis used
+    std::vector<Real> monoScale;               // 1 / n_axis (a multiply, not a division, a term)
     std::vector<std::vector<int>> m2lAdd;      // [g][b] -> idx(g + b), |b| <= p - |g|
     struct Shift {
         int hi, lo, diff;  // idx(d), idx(g), idx(d - g) with g <= d
     };
-    std::vector<Shift> shift;        // all g <= d, |d| <= p
-    std::vector<Shift> firstDeriv;   // g = e_i (lo = i), d >= e_i
-    std::vector<Shift> secondDeriv;  // g = e_i + e_j, lo = 0..5 (xx, xy, xz, yy, yz, zz)
+    std::vector<Shift> shift;  // all g <= d, |d| <= p
+    // Local-to-particle: d psi/dx_i = sum_{|g| <= p-1} L_{g+e_i} w^g/g!, and the second derivatives
+    // likewise over |g| <= p-2. The L_{g+e_i} of a leaf are gathered once into contiguous rows,
+    // so that each target's derivatives are dot products with its monomials (SIMD, no gathers).
+    int nc1 = 0;                   // coefficientCount(p - 1)
+    int nc2 = 0;                   // coefficientCount(p - 2)
+    std::vector<int> firstIndex;   // [i nc1 + g] -> idx(g + e_i)
+    std::vector<int> secondIndex;  // [q nc2 + g] -> idx(g + e_i + e_j), q: xx, xy, xz, yy, yz, zz
 
     int at(int a, int b, int c) const {
         if (a < 0 || b < 0 || c < 0 || a + b + c > p) {
@@ -81,6 +87,7 @@ struct Tables {
         minusTwo.resize(nc);
         monoParent.assign(nc, -1);
         monoAxis.assign(nc, -1);
+        monoScale.assign(nc, 0.0);
         for (int k = 0; k < nc; ++k) {
             const auto n = index[k];
             for (int i = 0; i < 3; ++i) {
@@ -93,6 +100,7 @@ struct Tables {
                 if (monoParent[k] < 0 && minusOne[k][i] >= 0) {
                     monoParent[k] = minusOne[k][i];
                     monoAxis[k] = i;
+                    monoScale[k] = 1.0 / n[i];
                 }
             }
         }
@@ -114,31 +122,34 @@ struct Tables {
                     shift.push_back({d, g, at(D[0] - G[0], D[1] - G[1], D[2] - G[2])});
                 }
             }
-            for (int i = 0; i < 3; ++i) {
-                auto m = index[d];
-                m[i] -= 1;
-                const int k = at(m[0], m[1], m[2]);
-                if (k >= 0) {
-                    firstDeriv.push_back({d, i, k});
-                }
+        }
+        nc1 = coefficientCount(p - 1);
+        nc2 = coefficientCount(p - 2);
+        firstIndex.resize(static_cast<std::size_t>(3 * nc1));
+        for (int i = 0; i < 3; ++i) {
+            for (int g = 0; g < nc1; ++g) {
+                auto m = index[g];
+                m[i] += 1;
+                firstIndex[i * nc1 + g] = at(m[0], m[1], m[2]);
             }
-            for (int q = 0; q < 6; ++q) {
-                const auto& D = index[d];
-                const int k = at(D[0] - pairs[q][0], D[1] - pairs[q][1], D[2] - pairs[q][2]);
-                if (k >= 0) {
-                    secondDeriv.push_back({d, q, k});
-                }
+        }
+        secondIndex.resize(static_cast<std::size_t>(6 * nc2));
+        for (int q = 0; q < 6; ++q) {
+            for (int g = 0; g < nc2; ++g) {
+                const auto& G = index[g];
+                secondIndex[q * nc2 + g] =
+                    at(G[0] + pairs[q][0], G[1] + pairs[q][1], G[2] + pairs[q][2]);
             }
         }
     }
 
-    /// out[k] = w^n / n! for all |n| <= p.
-    void monomials(Real wx, Real wy, Real wz, Real* out) const {
+    /// out[k] = w^n / n! for the first `count` indices (all |n| <= p by default).
+    void monomials(Real wx, Real wy, Real wz, Real* out, int count = -1) const {
         const Real w[3] = {wx, wy, wz};
+        const int m = count < 0 ? nc : count;
         out[0] = 1.0;
-        for (int k = 1; k < nc; ++k) {
-            const int i = monoAxis[k];
-            out[k] = out[monoParent[k]] * w[i] / index[k][i];
+        for (int k = 1; k < m; ++k) {
+            out[k] = out[monoParent[k]] * (w[monoAxis[k]] * monoScale[k]);
         }
     }
 
@@ -553,20 +564,37 @@ void FastSummation::run(const SourcesView& src,
 #pragma omp parallel
             {
                 std::vector<Real> mono(nc);
+                // A leaf's moments accumulate per component in contiguous rows (SIMD over the
+                // coefficients), then take their signs and the interleaved layout.
+                std::vector<Real> planar(3 * static_cast<std::size_t>(nc));
 #pragma omp for schedule(dynamic, 16)
                 for (std::ptrdiff_t q = 0; q < nl; ++q) {
                     const Cell& C = sTree.cells[ids[q]];
                     Real* M = &multi[static_cast<std::size_t>(ids[q]) * 3 * nc];
                     if (C.leaf()) {
+                        std::fill(planar.begin(), planar.end(), 0.0);
+                        Real* __restrict mx = planar.data();
+                        Real* __restrict my = mx + nc;
+                        Real* __restrict mz = my + nc;
+                        const Real* __restrict mv = mono.data();
                         for (std::size_t k = C.begin; k < C.end; ++k) {
                             T.monomials(ps.x[k] - C.c[0], ps.y[k] - C.c[1], ps.z[k] - C.c[2],
                                         mono.data());
+                            const Real ax = ps.ax[k];
+                            const Real ay = ps.ay[k];
+                            const Real az = ps.az[k];
+#pragma omp simd
                             for (int m = 0; m < nc; ++m) {
-                                const Real s = (T.degree[m] & 1) ? -mono[m] : mono[m];
-                                M[3 * m] += s * ps.ax[k];
-                                M[3 * m + 1] += s * ps.ay[k];
-                                M[3 * m + 2] += s * ps.az[k];
+                                mx[m] += mv[m] * ax;
+                                my[m] += mv[m] * ay;
+                                mz[m] += mv[m] * az;
                             }
+                        }
+                        for (int m = 0; m < nc; ++m) {
+                            const Real sign = (T.degree[m] & 1) ? -1.0 : 1.0;
+                            M[3 * m] += sign * mx[m];
+                            M[3 * m + 1] += sign * my[m];
+                            M[3 * m + 2] += sign * mz[m];
                         }
                     } else {
                         for (int ch = 0; ch < C.childCount; ++ch) {
@@ -698,11 +726,35 @@ void FastSummation::run(const SourcesView& src,
     {
         std::vector<Real> mono(nc);
         std::vector<std::pair<std::size_t, std::size_t>> ranges;
+        const int nc1 = T.nc1;
+        const int nc2 = T.nc2;
+        // The leaf's local expansion rearranged for its targets: [(3 c + i) nc1 + g] =
+        // L_{g+e_i} of component c, [(6 c + q) nc2 + g] = L_{g+e_i+e_j} (Tables::firstIndex).
+        std::vector<Real> l1(static_cast<std::size_t>(9 * nc1));
+        std::vector<Real> l2(static_cast<std::size_t>(18 * nc2));
 #pragma omp for schedule(dynamic, 4)
         for (std::ptrdiff_t q = 0; q < nLeaves; ++q) {
             const int a = tTree.leaves[q];
             const Cell& A = tTree.cells[a];
             const Real* L = hasLocal[a] ? &localExp[static_cast<std::size_t>(a) * 3 * nc] : nullptr;
+            if (L) {
+                for (int c = 0; c < 3; ++c) {
+                    for (int i = 0; i < 3; ++i) {
+                        Real* row = &l1[static_cast<std::size_t>((3 * c + i) * nc1)];
+                        const int* idx = &T.firstIndex[static_cast<std::size_t>(i * nc1)];
+                        for (int g = 0; g < nc1; ++g) {
+                            row[g] = L[c * nc + idx[g]];
+                        }
+                    }
+                    for (int k = 0; k < 6 && request.gradient; ++k) {
+                        Real* row = &l2[static_cast<std::size_t>((6 * c + k) * nc2)];
+                        const int* idx = &T.secondIndex[static_cast<std::size_t>(k * nc2)];
+                        for (int g = 0; g < nc2; ++g) {
+                            row[g] = L[c * nc + idx[g]];
+                        }
+                    }
+                }
+            }
             // Near-field source cells are mostly neighbours in the sorted order: coalesce them into
             // few long ranges, so the SIMD kernel runs long loops (short ones pay the reduction
             // tail).
@@ -731,25 +783,48 @@ void FastSummation::run(const SourcesView& src,
                     nearPairs += static_cast<double>(je - jb);
                 }
                 if (L) {
-                    T.monomials(px - A.c[0], py - A.c[1], pz - A.c[2], mono.data());
-                    Real d1[3][3] = {};  // [component][axis]
-                    for (const auto& s : T.firstDeriv) {
-                        const Real f = mono[s.diff];
-                        d1[0][s.lo] += L[s.hi] * f;
-                        d1[1][s.lo] += L[nc + s.hi] * f;
-                        d1[2][s.lo] += L[2 * nc + s.hi] * f;
+                    T.monomials(px - A.c[0], py - A.c[1], pz - A.c[2], mono.data(), nc1);
+                    const Real* __restrict mv = mono.data();
+                    Real d1[3][3];  // [component][axis]
+                    for (int c = 0; c < 3; ++c) {
+                        const Real* __restrict r0 = &l1[static_cast<std::size_t>(3 * c * nc1)];
+                        const Real* __restrict r1 = r0 + nc1;
+                        const Real* __restrict r2 = r1 + nc1;
+                        Real s0 = 0, s1 = 0, s2 = 0;
+#pragma omp simd reduction(+ : s0, s1, s2)
+                        for (int g = 0; g < nc1; ++g) {
+                            s0 += mv[g] * r0[g];
+                            s1 += mv[g] * r1[g];
+                            s2 += mv[g] * r2[g];
+                        }
+                        d1[c][0] = s0;
+                        d1[c][1] = s1;
+                        d1[c][2] = s2;
                     }
                     // u = curl psi
                     acc.u[0] += d1[2][1] - d1[1][2];
                     acc.u[1] += d1[0][2] - d1[2][0];
                     acc.u[2] += d1[1][0] - d1[0][1];
                     if (request.gradient) {
-                        Real d2[3][6] = {};  // [component][xx, xy, xz, yy, yz, zz]
-                        for (const auto& s : T.secondDeriv) {
-                            const Real f = mono[s.diff];
-                            d2[0][s.lo] += L[s.hi] * f;
-                            d2[1][s.lo] += L[nc + s.hi] * f;
-                            d2[2][s.lo] += L[2 * nc + s.hi] * f;
+                        Real d2[3][6];  // [component][xx, xy, xz, yy, yz, zz]
+                        for (int c = 0; c < 3; ++c) {
+                            const Real* __restrict r = &l2[static_cast<std::size_t>(6 * c * nc2)];
+                            Real s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0;
+#pragma omp simd reduction(+ : s0, s1, s2, s3, s4, s5)
+                            for (int g = 0; g < nc2; ++g) {
+                                s0 += mv[g] * r[g];
+                                s1 += mv[g] * r[nc2 + g];
+                                s2 += mv[g] * r[2 * nc2 + g];
+                                s3 += mv[g] * r[3 * nc2 + g];
+                                s4 += mv[g] * r[4 * nc2 + g];
+                                s5 += mv[g] * r[5 * nc2 + g];
+                            }
+                            d2[c][0] = s0;
+                            d2[c][1] = s1;
+                            d2[c][2] = s2;
+                            d2[c][3] = s3;
+                            d2[c][4] = s4;
+                            d2[c][5] = s5;
                         }
                         constexpr int kPair[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
                         for (int l = 0; l < 3; ++l) {

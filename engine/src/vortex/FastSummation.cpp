@@ -51,7 +51,20 @@ struct Tables {
     std::vector<int> monoParent;               // idx(n - e_axis) for the monomial recursion
     std::vector<int> monoAxis;                 // axis used
     std::vector<Real> monoScale;               // 1 / n_axis (a multiply, not a division, a term)
-    std::vector<std::vector<int>> m2lAdd;      // [g][b] -> idx(g + b), |b| <= p - |g|
+    // Harmonic reduction of the translation. The derivatives of 1/r are harmonic,
+    // D^{n+2e_x} + D^{n+2e_y} + D^{n+2e_z} = 0, so in L_g = sum_b M_b D^{g+b} a moment with
+    // b_z >= 2 folds onto the two indices b - 2e_z + 2e_x and b - 2e_z + 2e_y of the same degree
+    // (with a minus sign), and a local coefficient with g_z >= 2 follows from two of its own
+    // degree: L_g = -L_{g-2e_z+2e_x} - L_{g-2e_z+2e_y}. The M2L then runs over the 2n + 1
+    // indices with n_z <= 1 of each degree n on both sides: 2 035 terms instead of 5 005 at p = 9.
+    std::vector<int> harmonic;             // indices with n_z <= 1, graded: (m+1)^2 of |n| <= m
+    std::vector<std::vector<int>> m2lAdd;  // [j][i] -> idx(harmonic[j] + harmonic[i])
+    struct Fold {
+        int high, x, y;  // idx(n), idx(n - 2e_z + 2e_x), idx(n - 2e_z + 2e_y), n_z >= 2
+    };
+    std::vector<Fold> folds;           // by increasing n_z (moments fold in the reverse order)
+    int m2lTerms = 0;                  // sum_j |m2lAdd[j]|
+    std::vector<int> derivativeIndex;  // the D^n with n_z <= 2 (those the reduced M2L reads)
     struct Shift {
         int hi, lo, diff;  // idx(d), idx(g), idx(d - g) with g <= d
     };
@@ -104,12 +117,31 @@ struct Tables {
                 }
             }
         }
-        m2lAdd.resize(nc);
-        for (int g = 0; g < nc; ++g) {
-            const int mb = coefficientCount(p - degree[g]);
-            for (int b = 0; b < mb; ++b) {
-                m2lAdd[g].push_back(at(index[g][0] + index[b][0], index[g][1] + index[b][1],
-                                       index[g][2] + index[b][2]));
+        for (int k = 0; k < nc; ++k) {
+            if (index[k][2] <= 1) {
+                harmonic.push_back(k);
+            }
+            if (index[k][2] <= 2 && k > 0) {
+                derivativeIndex.push_back(k);
+            }
+        }
+        m2lAdd.resize(harmonic.size());
+        for (std::size_t j = 0; j < harmonic.size(); ++j) {
+            const auto& g = index[harmonic[j]];
+            const int mb = (p - degree[harmonic[j]] + 1) * (p - degree[harmonic[j]] + 1);
+            for (int i = 0; i < mb; ++i) {
+                const auto& b = index[harmonic[i]];
+                m2lAdd[j].push_back(at(g[0] + b[0], g[1] + b[1], g[2] + b[2]));
+            }
+            m2lTerms += mb;
+        }
+        for (int z = 2; z <= p; ++z) {
+            for (int k = 0; k < nc; ++k) {
+                const auto& n = index[k];
+                if (n[2] == z) {
+                    folds.push_back(
+                        {k, at(n[0] + 2, n[1], n[2] - 2), at(n[0], n[1] + 2, n[2] - 2)});
+                }
             }
         }
         const std::array<std::array<int, 3>, 6> pairs = {
@@ -153,8 +185,9 @@ struct Tables {
         }
     }
 
-    /// out[k][l] = D^n [1/(4 pi |R_l|)] for all |n| <= p, for kM2LLanes separations R_l at
-    /// once (the lanes are independent: the recurrence runs in SIMD across them).
+    /// out[k][l] = D^n [1/(4 pi |R_l|)] for all |n| <= p with n_z <= 2 (the recurrence only
+    /// lowers indices, so that set is closed), for kM2LLanes separations R_l at once (the lanes
+    /// are independent: the recurrence runs in SIMD across them).
     void derivatives(const Lanes& rx,
                      const Lanes& ry,
                      const Lanes& rz,
@@ -165,7 +198,7 @@ struct Tables {
         for (int l = 0; l < kM2LLanes; ++l) {
             out[0][l] = kernel::kInv4Pi / std::sqrt(r2[l]);
         }
-        for (int k = 1; k < nc; ++k) {
+        for (const int k : derivativeIndex) {
             const int n = degree[k];
             Lanes sum = {};
             for (int i = 0; i < 3; ++i) {
@@ -473,12 +506,10 @@ void FastSummation::run(const SourcesView& src,
     const Real theta = options_.theta;
     std::vector<std::pair<int, int>> m2lPairs;
     std::vector<std::pair<int, int>> p2pPairs;
-    // One M2L costs ~3 C(p+6, 6) fused multiply-adds (4 source cells a SIMD pass); one kernel pair
+    // One M2L costs ~3 m2lTerms fused multiply-adds (4 source cells a SIMD pass); one kernel pair
     // ~20 of them (velocity + gradient, AVX2). Well-separated cell pairs with fewer particle pairs
     // than that are summed directly, which is both cheaper and exact.
-    const int p = options_.order;
-    const double m2lCostInPairs =
-        3.0 * (p + 1) * (p + 2) * (p + 3) * (p + 4) * (p + 5) * (p + 6) / 720.0 / 20.0;
+    const double m2lCostInPairs = 3.0 * T.m2lTerms / 20.0;
     std::vector<int> descend;
     auto pushDown = [&](int a, int b) {
         descend.assign(1, a);
@@ -615,12 +646,37 @@ void FastSummation::run(const SourcesView& src,
                 }
             }
         }
+        // Fold every cell's moments onto the indices with n_z <= 1 (Tables::harmonic), compactly.
+        const int nh = static_cast<int>(T.harmonic.size());
+        std::vector<Real> folded(sTree.cells.size() * 3 * static_cast<std::size_t>(nh));
+        const auto nsc = static_cast<std::ptrdiff_t>(sTree.cells.size());
+#pragma omp parallel
+        {
+            std::vector<Real> work(3 * static_cast<std::size_t>(nc));
+#pragma omp for schedule(static)
+            for (std::ptrdiff_t b = 0; b < nsc; ++b) {
+                const Real* M = &multi[static_cast<std::size_t>(b) * 3 * nc];
+                std::copy(M, M + 3 * nc, work.begin());
+                for (auto f = T.folds.rbegin(); f != T.folds.rend(); ++f) {
+                    for (int c = 0; c < 3; ++c) {
+                        work[3 * f->x + c] -= work[3 * f->high + c];
+                        work[3 * f->y + c] -= work[3 * f->high + c];
+                    }
+                }
+                Real* F = &folded[static_cast<std::size_t>(b) * 3 * nh];
+                for (int j = 0; j < nh; ++j) {
+                    for (int c = 0; c < 3; ++c) {
+                        F[3 * j + c] = work[3 * T.harmonic[j] + c];
+                    }
+                }
+            }
+        }
         // Multipole-to-local, parallel over target cells (each writes only its own expansion).
         localExp.assign(tTree.cells.size() * 3 * nc, 0.0);
         const auto ntc = static_cast<std::ptrdiff_t>(tTree.cells.size());
 #pragma omp parallel
         {
-            std::vector<Lanes> dv(nc), mv(3 * nc), lt(3 * nc);
+            std::vector<Lanes> dv(nc), mv(3 * nh), lt(3 * nh);
 #pragma omp for schedule(dynamic, 4)
             for (std::ptrdiff_t a = 0; a < ntc; ++a) {
                 const std::size_t q0 = m2l.start[a];
@@ -642,14 +698,14 @@ void FastSummation::run(const SourcesView& src,
                             rx[l] = A.c[0] - B.c[0];
                             ry[l] = A.c[1] - B.c[1];
                             rz[l] = A.c[2] - B.c[2];
-                            M = &multi[static_cast<std::size_t>(b) * 3 * nc];
+                            M = &folded[static_cast<std::size_t>(b) * 3 * nh];
                         }
-                        for (int j = 0; j < 3 * nc; ++j) {
+                        for (int j = 0; j < 3 * nh; ++j) {
                             mv[j][l] = M ? M[j] : 0.0;
                         }
                     }
                     T.derivatives(rx, ry, rz, dv.data());
-                    for (int g = 0; g < nc; ++g) {
+                    for (int g = 0; g < nh; ++g) {
                         const int* add = T.m2lAdd[g].data();
                         const int nb = static_cast<int>(T.m2lAdd[g].size());
                         // Two interleaved sums per component: six independent FMA chains
@@ -678,10 +734,17 @@ void FastSummation::run(const SourcesView& src,
                     }
                 }
                 Real* L = &localExp[static_cast<std::size_t>(a) * 3 * nc];
-                for (int g = 0; g < nc; ++g) {
+                for (int g = 0; g < nh; ++g) {
                     for (int c = 0; c < 3; ++c) {
                         const Lanes& v = lt[g * 3 + c];
-                        L[c * nc + g] += (v[0] + v[1]) + (v[2] + v[3]);
+                        L[c * nc + T.harmonic[g]] += (v[0] + v[1]) + (v[2] + v[3]);
+                    }
+                }
+                // The rest of the expansion from the harmonic identity (L holds only this cell's
+                // translations so far: the local-to-local pass adds the parents' later).
+                for (const auto& f : T.folds) {
+                    for (int c = 0; c < 3; ++c) {
+                        L[c * nc + f.high] = -L[c * nc + f.x] - L[c * nc + f.y];
                     }
                 }
             }

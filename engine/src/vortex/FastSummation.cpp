@@ -508,8 +508,10 @@ void FastSummation::run(const SourcesView& src,
     std::vector<std::pair<int, int>> p2pPairs;
     // One M2L costs ~3 m2lTerms fused multiply-adds (4 source cells a SIMD pass); one kernel pair
     // ~20 of them (velocity + gradient, AVX2). Well-separated cell pairs with fewer particle pairs
-    // than that are summed directly, which is both cheaper and exact.
-    const double m2lCostInPairs = 3.0 * T.m2lTerms / 20.0;
+    // than that are summed directly, which is cheaper and exact. The factor 1.5 trades a few
+    // percent of time for accuracy: every translated leaf pair adds expansion error, and at the
+    // break-even itself the cube with cores of one spacing sampled 1.02e-4 (9.7e-5 at 1.5x).
+    const double m2lCostInPairs = 1.5 * 3.0 * T.m2lTerms / 20.0;
     std::vector<int> descend;
     auto pushDown = [&](int a, int b) {
         descend.assign(1, a);

@@ -104,7 +104,19 @@ RunSummary summarize(const std::vector<StepRecord>& s, const RunReference& ref, 
     // Half a step of slack: a run of whole cycles ends within round-off of a multiple of T.
     const int cycles = static_cast<int>(std::floor((out.endTime + 0.5 * dt) / period));
     if (cycles < 1) return out;
-    const double t1 = out.endTime;
+    // The windows end with the last whole cycle from t = 0: a run that stopped early (a numerical
+    // failure, an interrupt) reports the cycles it finished, not a window through its last,
+    // diverging steps.
+    double t1 = out.endTime;
+    const double cycleEnd = cycles * period;
+    if (t1 > cycleEnd + 0.5 * dt) {
+        for (auto r = s.rbegin(); r != s.rend(); ++r) {
+            if (r->time <= cycleEnd + 0.5 * dt) {
+                t1 = r->time;
+                break;
+            }
+        }
+    }
     out.lastCycle = averages(s, ref, t1 - period, t1, 1);
     out.allCycles = averages(s, ref, t1 - cycles * period, t1, cycles);
 

@@ -45,7 +45,9 @@ struct TrackedHarmonic {
 struct RunSummary {
     long steps = 0;
     double endTime = 0.0;
-    std::optional<CycleAverages> lastCycle;   ///< The last complete cycle (when one exists).
+    /// The last complete cycle (when one exists). Cycles count from t = 0: a run that stopped
+    /// early ends its windows with the last cycle it finished.
+    std::optional<CycleAverages> lastCycle;
     std::optional<CycleAverages> allCycles;   ///< Every complete cycle from t = 0.
     Vec3 peakForce;                           ///< Largest |component| per axis, N (signed).
     double heaveAmplitude = 0.0;              ///< Body (or root) heave amplitude over the last cycle, m.

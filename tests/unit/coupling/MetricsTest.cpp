@@ -1,0 +1,68 @@
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "mantafsi/coupling/Metrics.hpp"
+
+using mantafsi::coupling::RunReference;
+using mantafsi::coupling::StepRecord;
+using mantafsi::coupling::summarize;
+
+namespace {
+// Steps of 0.025 s at 0.5 Hz (40 a cycle) with a constant thrust of 100 N and 50 W of input
+// power; the last `blowUp` steps carry the forces of a diverging coupling.
+std::vector<StepRecord> steps(int count, int blowUp) {
+    std::vector<StepRecord> s;
+    for (int n = 1; n <= count; ++n) {
+        StepRecord r;
+        r.step = n;
+        r.time = n * 0.025;
+        const bool diverging = n > count - blowUp;
+        r.force = {diverging ? -1e6 : -100.0, 0.0, 0.0};
+        r.inputPower = diverging ? -1e7 : 50.0;
+        s.push_back(r);
+    }
+    return s;
+}
+
+RunReference reference() {
+    RunReference ref;
+    ref.speed = 1.0;
+    ref.density = 1000.0;
+    ref.span = 2.0;
+    ref.meanChord = 0.5;
+    ref.frequency = 0.5;
+    return ref;
+}
+}  // namespace
+
+TEST(RunSummary, CompleteRunAveragesItsLastCycleAndAllCycles) {
+    const auto sum = summarize(steps(160, 0), reference(), false);
+    ASSERT_TRUE(sum.lastCycle && sum.allCycles);
+    EXPECT_NEAR(sum.lastCycle->t0, 2.0, 1e-12);
+    EXPECT_NEAR(sum.lastCycle->t1, 4.0, 1e-12);
+    EXPECT_EQ(sum.allCycles->cycles, 2);
+    EXPECT_NEAR(sum.allCycles->t0, 0.0, 1e-12);
+    // C_T = 2 T / (rho U^2 c S) = 200 / 1000.
+    EXPECT_NEAR(sum.lastCycle->thrustCoefficient, 0.2, 1e-12);
+    EXPECT_NEAR(sum.lastCycle->efficiency.value_or(0.0), 2.0, 1e-12);
+}
+
+TEST(RunSummary, RunStoppedMidCycleReportsTheCyclesItFinishedNotItsDivergingSteps) {
+    // Failed in its 108th step (t = 2.7 s), the last four steps diverging: one whole cycle, [0, 2].
+    const auto sum = summarize(steps(108, 4), reference(), false);
+    ASSERT_TRUE(sum.lastCycle && sum.allCycles);
+    EXPECT_EQ(sum.lastCycle->cycles, 1);
+    EXPECT_NEAR(sum.lastCycle->t0, 0.0, 1e-12);
+    EXPECT_NEAR(sum.lastCycle->t1, 2.0, 1e-12);
+    EXPECT_NEAR(sum.lastCycle->thrustCoefficient, 0.2, 1e-12);
+    EXPECT_NEAR(sum.allCycles->thrustCoefficient, 0.2, 1e-12);
+    EXPECT_NEAR(sum.endTime, 2.7, 1e-12);
+}
+
+TEST(RunSummary, RunShorterThanACycleHasNoCycleAverages) {
+    const auto sum = summarize(steps(39, 0), reference(), false);
+    EXPECT_FALSE(sum.lastCycle.has_value());
+    EXPECT_FALSE(sum.allCycles.has_value());
+}

@@ -648,16 +648,16 @@ void FastSummation::run(const SourcesView& src,
                 }
             }
         }
-        // Fold every cell's moments onto the indices with n_z <= 1 (Tables::harmonic), compactly.
+        // Fold every cell's moments onto the indices with n_z <= 1 (Tables::harmonic) and store
+        // them compactly at the start of the cell's block: the translations read nothing else.
         const int nh = static_cast<int>(T.harmonic.size());
-        std::vector<Real> folded(sTree.cells.size() * 3 * static_cast<std::size_t>(nh));
         const auto nsc = static_cast<std::ptrdiff_t>(sTree.cells.size());
 #pragma omp parallel
         {
             std::vector<Real> work(3 * static_cast<std::size_t>(nc));
 #pragma omp for schedule(static)
             for (std::ptrdiff_t b = 0; b < nsc; ++b) {
-                const Real* M = &multi[static_cast<std::size_t>(b) * 3 * nc];
+                Real* M = &multi[static_cast<std::size_t>(b) * 3 * nc];
                 std::copy(M, M + 3 * nc, work.begin());
                 for (auto f = T.folds.rbegin(); f != T.folds.rend(); ++f) {
                     for (int c = 0; c < 3; ++c) {
@@ -665,10 +665,9 @@ void FastSummation::run(const SourcesView& src,
                         work[3 * f->y + c] -= work[3 * f->high + c];
                     }
                 }
-                Real* F = &folded[static_cast<std::size_t>(b) * 3 * nh];
                 for (int j = 0; j < nh; ++j) {
                     for (int c = 0; c < 3; ++c) {
-                        F[3 * j + c] = work[3 * T.harmonic[j] + c];
+                        M[3 * j + c] = work[3 * T.harmonic[j] + c];
                     }
                 }
             }
@@ -700,7 +699,7 @@ void FastSummation::run(const SourcesView& src,
                             rx[l] = A.c[0] - B.c[0];
                             ry[l] = A.c[1] - B.c[1];
                             rz[l] = A.c[2] - B.c[2];
-                            M = &folded[static_cast<std::size_t>(b) * 3 * nh];
+                            M = &multi[static_cast<std::size_t>(b) * 3 * nc];
                         }
                         for (int j = 0; j < 3 * nh; ++j) {
                             mv[j][l] = M ? M[j] : 0.0;

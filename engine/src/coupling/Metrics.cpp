@@ -108,13 +108,10 @@ RunSummary summarize(const std::vector<StepRecord>& s, const RunReference& ref, 
     // failure, an interrupt) reports the cycles it finished, not a window through its last,
     // diverging steps.
     double t1 = out.endTime;
-    const double cycleEnd = cycles * period;
-    if (t1 > cycleEnd + 0.5 * dt) {
-        for (auto r = s.rbegin(); r != s.rend(); ++r) {
-            if (r->time <= cycleEnd + 0.5 * dt) {
-                t1 = r->time;
-                break;
-            }
+    for (auto r = s.rbegin(); r != s.rend(); ++r) {
+        if (r->time <= cycles * period + 0.5 * dt) {
+            t1 = r->time;
+            break;
         }
     }
     out.lastCycle = averages(s, ref, t1 - period, t1, 1);

@@ -649,26 +649,22 @@ void FastSummation::run(const SourcesView& src,
             }
         }
         // Fold every cell's moments onto the indices with n_z <= 1 (Tables::harmonic) and store
-        // them compactly at the start of the cell's block: the translations read nothing else.
+        // them compactly at the start of the cell's block (in place: harmonic[j] >= j, so the
+        // compaction never reads an entry it has overwritten); the translations read nothing else.
         const int nh = static_cast<int>(T.harmonic.size());
         const auto nsc = static_cast<std::ptrdiff_t>(sTree.cells.size());
-#pragma omp parallel
-        {
-            std::vector<Real> work(3 * static_cast<std::size_t>(nc));
-#pragma omp for schedule(static)
-            for (std::ptrdiff_t b = 0; b < nsc; ++b) {
-                Real* M = &multi[static_cast<std::size_t>(b) * 3 * nc];
-                std::copy(M, M + 3 * nc, work.begin());
-                for (auto f = T.folds.rbegin(); f != T.folds.rend(); ++f) {
-                    for (int c = 0; c < 3; ++c) {
-                        work[3 * f->x + c] -= work[3 * f->high + c];
-                        work[3 * f->y + c] -= work[3 * f->high + c];
-                    }
+#pragma omp parallel for schedule(static)
+        for (std::ptrdiff_t b = 0; b < nsc; ++b) {
+            Real* M = &multi[static_cast<std::size_t>(b) * 3 * nc];
+            for (auto f = T.folds.rbegin(); f != T.folds.rend(); ++f) {
+                for (int c = 0; c < 3; ++c) {
+                    M[3 * f->x + c] -= M[3 * f->high + c];
+                    M[3 * f->y + c] -= M[3 * f->high + c];
                 }
-                for (int j = 0; j < nh; ++j) {
-                    for (int c = 0; c < 3; ++c) {
-                        M[3 * j + c] = work[3 * T.harmonic[j] + c];
-                    }
+            }
+            for (int j = 0; j < nh; ++j) {
+                for (int c = 0; c < 3; ++c) {
+                    M[3 * j + c] = M[3 * T.harmonic[j] + c];
                 }
             }
         }

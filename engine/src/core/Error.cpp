@@ -9,6 +9,7 @@ const char* failureKindName(FailureKind kind) {
         case FailureKind::NewtonNotConverged: return "newton-not-converged";
         case FailureKind::LinearSolveFailed: return "linear-solve-failed";
         case FailureKind::ParticleCapExceeded: return "particle-cap-exceeded";
+        case FailureKind::WakeDiverged: return "wake-diverged";
         case FailureKind::ConstraintViolation: return "constraint-violation";
         case FailureKind::Cancelled: return "cancelled";
         case FailureKind::WallTimeExceeded: return "wall-time-exceeded";

@@ -543,6 +543,30 @@ struct CoupledSimulation::Impl {
         return v;
     }
 
+    /// The wake's speed limit for panel velocities `panelVelocity`: kWakeSpeedFactor × (|V∞| + the
+    /// fastest panel), m/s; 0 (no limit) when nothing moves.
+    double wakeSpeedLimit(const std::vector<Vec3>& panelVelocity) const {
+        double fastest = 0.0;
+        for (const Vec3& v : panelVelocity) fastest = std::max(fastest, norm(v));
+        return kWakeSpeedFactor * (norm(kase.flow.freeStream) + fastest);
+    }
+
+    /// Fails the run with wake-diverged when the particles induce more than the wake's speed limit
+    /// at a collocation point: a run-away wake would otherwise load the body with its garbage
+    /// (a rigid square stroke ran to the end that way, C_T −2e12, reported successful).
+    void checkWakeSpeedAtPanels(const std::vector<Vec3>& external, const std::vector<Vec3>& panelVelocity, long n) const {
+        const double limit = wakeSpeedLimit(panelVelocity);
+        if (limit <= 0.0) return;
+        std::size_t worst = 0;
+        for (std::size_t p = 0; p < external.size(); ++p)
+            if (norm(external[p]) > norm(external[worst])) worst = p;
+        if (external.empty() || !(norm(external[worst]) > limit)) return;
+        std::ostringstream os;
+        os << "the vortex-particle wake ran away: the particles induce " << norm(external[worst]) << " m/s at panel " << worst
+           << " (limit " << limit << " m/s = " << kWakeSpeedFactor << " x (|V_inf| + the fastest panel's speed))";
+        throw NumericalError(FailureKind::WakeDiverged, os.str(), n);
+    }
+
     /// Velocity of the free stream, the panels and the particles at arbitrary points.
     void totalVelocity(std::span<const Vec3> points, std::span<Vec3> velocity) {
         panels->inducedVelocity(points, velocity);
@@ -624,6 +648,7 @@ struct CoupledSimulation::Impl {
         const std::vector<Vec3> panelVelocity = collocationVelocities(dt, n);
         auto a = Clock::now();
         const std::vector<Vec3> external = particleVelocityAtPanels();
+        checkWakeSpeedAtPanels(external, panelVelocity, n);
         auto b = Clock::now();
         wall.particles += seconds(a, b);
         panel::StepInput in;
@@ -738,7 +763,8 @@ struct CoupledSimulation::Impl {
         StepRecord rec;
         rec.step = n;
         rec.time = t;
-        fillLoads(rec, result, collocationVelocities(dt, n));
+        const std::vector<Vec3> panelVelocity = collocationVelocities(dt, n);
+        fillLoads(rec, result, panelVelocity);
         rec.fsiIterations = crec.iterations;
         rec.fsiResidual = crec.residualNorms.empty() ? 0.0 : crec.residualNorms.back();
         rec.fsiRelativeResidual = crec.relativeResidualNorms.empty() ? 0.0 : crec.relativeResidualNorms.back();
@@ -774,7 +800,13 @@ struct CoupledSimulation::Impl {
                 for (std::size_t c = 0; c < 9; ++c) out.gradient[c][k] += g[k][c];
             }
         };
-        if (!wake.particles().empty()) wake.step(time, dt, external);
+        wake.setSpeedLimit(wakeSpeedLimit(panelVelocity));
+        try {
+            if (!wake.particles().empty()) wake.step(time, dt, external);
+        } catch (const NumericalError& e) {
+            // The wake counts its own steps (from the first particle on): report the run's step.
+            throw NumericalError(e.kind(), e.what(), n, e.iteration());
+        }
         if (kase.numerics.particles.diffusion == model::Particles::Diffusion::CoreSpreading) {
             // Core spreading (Leonard 1980): ε² grows by 2νΔt, the Gaussian's exact viscous decay.
             for (auto& e : wake.particles().eps()) e = std::sqrt(e * e + 2.0 * kase.flow.kinematicViscosity * dt);

@@ -1,6 +1,7 @@
 #include "mantafsi/vortex/VortexSolver.hpp"
 
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include "mantafsi/core/Error.hpp"
@@ -131,6 +132,7 @@ void VortexSolver::step(Real t, Real dt, const ExternalVelocity& external) {
         relax(dt);
     }
     ++step_;
+    checkSpeed();
     for (int c = 0; c < 3; ++c) {
         for (std::size_t i = 0; i < n; ++i) {
             if (!std::isfinite((*xs[c])[i]) || !std::isfinite((*as[c])[i])) {
@@ -142,6 +144,34 @@ void VortexSolver::step(Real t, Real dt, const ExternalVelocity& external) {
         }
     }
     removeParticles();
+}
+
+void VortexSolver::checkSpeed() const {
+    if (options_.speedLimit <= 0.0 || !options_.convection) {
+        return;
+    }
+    // The last stage's velocities (t + 3/4 dt): a runaway particle's speed grows by orders of
+    // magnitude within a few steps, so one stage a step is enough to catch it.
+    const std::size_t n = particles_.size();
+    Real worst2 = 0.0;
+    std::size_t worst = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const Real v2 = dx_[0][i] * dx_[0][i] + dx_[1][i] * dx_[1][i] + dx_[2][i] * dx_[2][i];
+        if (v2 > worst2) {
+            worst2 = v2;
+            worst = i;
+        }
+    }
+    if (!(worst2 > options_.speedLimit * options_.speedLimit)) {
+        return;
+    }
+    const Vec3 x = particles_.position(worst);
+    std::ostringstream os;
+    os << "the vortex-particle wake ran away: particle " << worst << " at (" << x.x << ", " << x.y
+       << ", " << x.z << ") m moves at " << std::sqrt(worst2) << " m/s (limit "
+       << options_.speedLimit << " m/s), strength |alpha| " << norm(particles_.strength(worst))
+       << " m^3/s";
+    throw NumericalError(FailureKind::WakeDiverged, os.str(), step_);
 }
 
 void VortexSolver::relax(Real dt) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "mantafsi/core/Error.hpp"
 #include "mantafsi/vortex/VortexSolver.hpp"
@@ -82,6 +83,39 @@ TEST(VortexSolver, RemovalIsCountedAndTheCapThrows) {
     EXPECT_EQ(d.removedOutsideBoxLastStep, 1u);
     EXPECT_EQ(d.removedWeakLastStep, 1u);
     EXPECT_EQ(d.removedOutsideBoxTotal, 1u);
+}
+
+TEST(VortexSolver, AParticleFasterThanTheSpeedLimitFailsTheStepWithWakeDiverged) {
+    // A particle carried at 3 m/s by the external flow: the step passes under a 3.1 m/s limit
+    // and with none, and fails with wake-diverged under 2.9 m/s.
+    const ExternalVelocity stream = [](Real, const PointsView& p, FieldSamples& out) {
+        for (std::size_t i = 0; i < p.count; ++i)
+            out.velocity[1][i] = 3.0;
+    };
+    for (const Real limit : {0.0, 3.1, 2.9}) {
+        VortexSolverOptions opt;
+        opt.speedLimit = limit;
+        VortexSolver s(opt);
+        s.addParticle({0, 0, 0}, {0, 0, 1e-3}, 0.05);
+        s.addParticle({1, 0, 0}, {0, 0, 1e-3}, 0.05);
+        if (limit != 2.9) {
+            EXPECT_NO_THROW(s.step(0.0, 0.01, stream)) << "limit " << limit;
+            continue;
+        }
+        try {
+            s.step(0.0, 0.01, stream);
+            FAIL() << "a particle at 3 m/s passed a 2.9 m/s limit";
+        } catch (const NumericalError& e) {
+            EXPECT_EQ(e.kind(), FailureKind::WakeDiverged);
+            EXPECT_NE(std::string(e.what()).find("limit 2.9 m/s"), std::string::npos) << e.what();
+        }
+    }
+    // setSpeedLimit takes effect from the next step.
+    VortexSolver s;
+    s.addParticle({0, 0, 0}, {0, 0, 1e-3}, 0.05);
+    EXPECT_NO_THROW(s.step(0.0, 0.01, stream));
+    s.setSpeedLimit(1.0);
+    EXPECT_THROW(s.step(0.01, 0.01, stream), NumericalError);
 }
 
 TEST(VortexSolver, TransposedStretchingConservesTotalVorticityToRoundOff) {

@@ -13,6 +13,7 @@ enum class FailureKind {
     NewtonNotConverged,    ///< Structural Newton iterations did not converge (past the allowed count).
     LinearSolveFailed,     ///< A factorisation or iterative solve failed (singular, breakdown).
     ParticleCapExceeded,   ///< The vortex-particle count exceeded the case's hard cap.
+    WakeDiverged,          ///< The vortex-particle wake ran away (speeds far above the flow's scale).
     ConstraintViolation,   ///< Constraint drift beyond tolerance.
     Cancelled,             ///< Stopped on request (not an error of the physics).
     WallTimeExceeded,      ///< The per-job wall-time limit was reached.

@@ -74,6 +74,12 @@ struct RunReference {
 /// Auto `wakePanelRows`: the panel wake reaches this many particle core radii behind the edge.
 inline constexpr double kAutoWakePanelCores = 4.0;
 
+/// A particle, or the particles' velocity at a collocation point, faster than this many times
+/// the step's speed scale (|V∞| + the fastest panel) fails the run with `wake-diverged`. A wake
+/// that runs away grows by orders of magnitude in a few steps (1e3–1e6 times the scale); the
+/// fastest physical wake speeds are of the order of the scale.
+inline constexpr double kWakeSpeedFactor = 50.0;
+
 /// The strongly coupled simulation of one case: panels + vortex-particle wake, flexible
 /// multibody structure, RBF mapping, Dirichlet–Neumann coupling (SPEC §11).
 ///
@@ -85,6 +91,7 @@ inline constexpr double kAutoWakePanelCores = 4.0;
 /// body redistributed onto a lattice) and the step record. Deviation from §11, documented: the
 /// particles are advanced after the panel wake is convected, both with the body state at t + Δt.
 ///
+/// A wake that runs away (see kWakeSpeedFactor) throws NumericalError(WakeDiverged).
 /// Numerical failures throw mantafsi::NumericalError with the step; the object is then left in
 /// the state of the last accepted step (snapshot() still works). Not thread-safe.
 class CoupledSimulation {

@@ -31,6 +31,9 @@ struct VortexSolverOptions {
     Real strengthFloor =
         0.0;  ///< Remove particles with |alpha| below this [m^3/s] after each step.
     std::size_t particleCap = 5'000'000;  ///< Hard cap: exceeding it throws ParticleCapExceeded.
+    /// A particle moving faster than this [m/s] in a step's last stage means the wake has run
+    /// away: step() throws WakeDiverged (0 = no limit).
+    Real speedLimit = 0.0;
     FastSummationOptions fast{};  ///< Fast-summation accuracy (direct sum below break-even).
 };
 
@@ -78,14 +81,17 @@ class VortexSolver {
     ParticleSet& particles() { return particles_; }
     /// Options in use.
     const VortexSolverOptions& options() const { return options_; }
+    /// Sets options().speedLimit [m/s] (0 = none) for the following steps.
+    void setSpeedLimit(Real limit) { options_.speedLimit = limit; }
 
     /// Fields induced by the particles alone at arbitrary targets (panel collocation points, grid
     /// points for the Q-criterion): `out` is reset to targets.count and filled.
     void evaluate(const PointsView& targets, const FieldRequest& request, FieldSamples& out);
 
     /// Advance the particles from t to t + dt [s] with the external velocity (may be empty).
-    /// Throws NumericalError(NonFinite) when a state becomes NaN/inf and
-    /// NumericalError(ParticleCapExceeded) when the set is over the cap.
+    /// Throws NumericalError(NonFinite) when a state becomes NaN/inf,
+    /// NumericalError(ParticleCapExceeded) when the set is over the cap and
+    /// NumericalError(WakeDiverged) when a particle moves faster than options().speedLimit.
     void step(Real t, Real dt, const ExternalVelocity& external = {});
 
     /// Diagnostics of the current state.
@@ -96,6 +102,7 @@ class VortexSolver {
     void relax(Real dt);
     void removeParticles();
     void checkCap(std::size_t wanted) const;
+    void checkSpeed() const;
 
     VortexSolverOptions options_;
     ParticleSet particles_;

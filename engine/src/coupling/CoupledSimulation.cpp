@@ -805,7 +805,16 @@ struct CoupledSimulation::Impl {
             if (!wake.particles().empty()) wake.step(time, dt, external);
         } catch (const NumericalError& e) {
             // The wake counts its own steps (from the first particle on): report the run's step.
-            throw NumericalError(e.kind(), e.what(), n, e.iteration());
+            std::string what = e.what();
+            if (e.kind() == FailureKind::WakeDiverged && !crec.converged) {
+                // The soft fins' wakes ran away right after the coupling had accepted a far-off
+                // iterate at its cap: say so, the wake is where it shows, not its cause.
+                std::ostringstream os;
+                os << "; this step's coupling was accepted unconverged at its cap (residual " << rec.fsiResidual << " m, "
+                   << rec.fsiRelativeResidual << " of the displacement), and the wake ran away under its loads";
+                what += os.str();
+            }
+            throw NumericalError(e.kind(), what, n, e.iteration());
         }
         if (kase.numerics.particles.diffusion == model::Particles::Diffusion::CoreSpreading) {
             // Core spreading (Leonard 1980): ε² grows by 2νΔt, the Gaussian's exact viscous decay.

@@ -557,12 +557,18 @@ struct CoupledSimulation::Impl {
     void checkWakeSpeedAtPanels(const std::vector<Vec3>& external, const std::vector<Vec3>& panelVelocity, long n) const {
         const double limit = wakeSpeedLimit(panelVelocity);
         if (limit <= 0.0) return;
-        std::size_t worst = 0;
-        for (std::size_t p = 0; p < external.size(); ++p)
-            if (norm(external[p]) > norm(external[worst])) worst = p;
-        if (external.empty() || !(norm(external[worst]) > limit)) return;
+        double fastest = 0.0;
+        std::size_t at = 0;
+        for (std::size_t p = 0; p < external.size(); ++p) {
+            const double v = norm(external[p]);
+            if (v > fastest) {
+                fastest = v;
+                at = p;
+            }
+        }
+        if (!(fastest > limit)) return;
         std::ostringstream os;
-        os << "the vortex-particle wake ran away: the particles induce " << norm(external[worst]) << " m/s at panel " << worst
+        os << "the vortex-particle wake ran away: the particles induce " << fastest << " m/s at panel " << at
            << " (limit " << limit << " m/s = " << kWakeSpeedFactor << " x (|V_inf| + the fastest panel's speed))";
         throw NumericalError(FailureKind::WakeDiverged, os.str(), n);
     }

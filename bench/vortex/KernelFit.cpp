@@ -8,9 +8,15 @@
 //   rho >= 2.5 : W(rho)/rho with W = exp(rho^2/2) erfc(rho/sqrt2) + sqrt(2/pi) rho, as a series in
 //                u = 1/rho on [1/9, 1/2.5], so that A = u^3 - exp(-rho^2/2) u^2 P(u).
 // The tables hold the interpolants' power-basis coefficients in t (evaluated by Horner: one FMA per
-// term). Run it to reproduce (and re-check) the tables and their maximum relative errors.
+// term). Run it to reproduce (and re-check) the tables and their maximum relative errors:
+//   vortex_kernel_fit               the double tables (degrees 15 and 14);
+//   vortex_kernel_fit float 7 6     the single-precision tables of the fast summation's near field
+//                                   (P2PKernelFloat.hpp) at the given degrees, their errors
+//                                   evaluated in float.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <functional>
 #include <vector>
 
@@ -79,19 +85,20 @@ std::vector<LD> powerBasis(const std::vector<LD>& c, int degree) {
     return a;
 }
 
-double horner(const std::vector<LD>& a, double t) {
-    double p = static_cast<double>(a.back());
+/// Horner in the working precision F, the coefficients rounded to F.
+template <typename F>
+F horner(const std::vector<LD>& a, F t) {
+    F p = static_cast<F>(a.back());
     for (int k = static_cast<int>(a.size()) - 2; k >= 0; --k) {
-        p = p * t + static_cast<double>(a[k]);
+        p = p * t + static_cast<F>(a[k]);
     }
     return p;
 }
 
-}  // namespace
-
-int main() {
-    constexpr int kSmallDegree = 15;
-    constexpr int kLargeDegree = 14;
+template <typename F>
+int fit(int smallDegree, int largeDegree, const char* format) {
+    const int kSmallDegree = smallDegree;
+    const int kLargeDegree = largeDegree;
     const LD rhoC = 2.5L;
     const LD rhoMax = 9.0L;
     const LD xb = rhoC * rhoC;
@@ -105,12 +112,12 @@ int main() {
     double errLarge = 0.0;
     for (int i = 0; i <= 20000; ++i) {
         const LD x = xb * i / 20000;
-        const double t = static_cast<double>((2 * x - xb) / xb);
+        const F t = static_cast<F>((2 * x - xb) / xb);
         errSmall = std::fmax(
             errSmall, static_cast<double>(std::fabs(horner(smallPower, t) - aExact(std::sqrt(x))) /
                                           aExact(std::sqrt(x))));
         const LD r = rhoC + (rhoMax - rhoC) * i / 20000;
-        const double tu = static_cast<double>((2 / r - (ua + ub)) / (ub - ua));
+        const F tu = static_cast<F>((2 / r - (ua + ub)) / (ub - ua));
         const LD w = horner(largePower, tu) * r;
         errLarge = std::fmax(errLarge,
                              static_cast<double>(std::exp(-r * r / 2) * std::fabs(w - wExact(r)) /
@@ -119,12 +126,21 @@ int main() {
     std::printf("small (x = rho^2 in [0, %.4Lg]), degree %d, max rel err %.3g\n", xb, kSmallDegree,
                 errSmall);
     for (int k = 0; k <= kSmallDegree; ++k) {
-        std::printf("    %.20Le,\n", smallPower[k]);
+        std::printf(format, smallPower[k]);
     }
     std::printf("large (u = 1/rho in [1/9, 1/2.5]), degree %d, max rel err of A %.3g\n",
                 kLargeDegree, errLarge);
     for (int k = 0; k <= kLargeDegree; ++k) {
-        std::printf("    %.20Le,\n", largePower[k]);
+        std::printf(format, largePower[k]);
     }
     return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc == 4 && std::strcmp(argv[1], "float") == 0) {
+        return fit<float>(std::atoi(argv[2]), std::atoi(argv[3]), "    %.9Lef,\n");
+    }
+    return fit<double>(15, 14, "    %.20Le,\n");
 }

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "P2PKernel.hpp"
+#include "P2PKernelFloat.hpp"
 #include "mantafsi/core/Error.hpp"
 
 // Dual-tree Cartesian FMM for the vector potential psi(x) = sum_j alpha_j / (4 pi |x - x_j|), whose
@@ -493,6 +494,10 @@ void FastSummation::run(const SourcesView& src,
 
     detail::PreparedSources ps;
     ps.assign(src, sTree.order.data());
+    detail::FloatSources floatSources;
+    if (options_.singlePrecisionNearField) {
+        floatSources.assign(ps);
+    }
     std::vector<Real> sortedVolume;
     if (pse) {
         sortedVolume.resize(src.count);
@@ -779,13 +784,17 @@ void FastSummation::run(const SourcesView& src,
         }
     }
 
-    // Leaves: near field with the exact kernel, far field from the local expansion.
+    // Leaves: near field with the exact kernel (in single precision unless the options say
+    // otherwise or the leaf's near field is too spread out for float coordinates), far field
+    // from the local expansion.
     const auto nLeaves = static_cast<std::ptrdiff_t>(tTree.leaves.size());
     double nearPairs = 0.0;
-#pragma omp parallel reduction(+ : nearPairs)
+    double singlePairs = 0.0;
+#pragma omp parallel reduction(+ : nearPairs, singlePairs)
     {
         std::vector<Real> mono(nc);
         std::vector<std::pair<std::size_t, std::size_t>> ranges;
+        detail::NearSourcesFloat near;
         const int nc1 = T.nc1;
         const int nc2 = T.nc2;
         // The leaf's local expansion rearranged for its targets: [(3 c + i) nc1 + g] =
@@ -819,9 +828,15 @@ void FastSummation::run(const SourcesView& src,
             // few long ranges, so the SIMD kernel runs long loops (short ones pay the reduction
             // tail).
             ranges.clear();
+            Real extent = A.radius;
+            Real coreMax = 0.0;
             for (std::size_t e = p2p.start[a]; e < p2p.start[a + 1]; ++e) {
                 const Cell& B = sTree.cells[p2p.item[e]];
                 ranges.emplace_back(B.begin, B.end);
+                for (int d = 0; d < 3; ++d) {
+                    extent = std::max(extent, std::abs(B.c[d] - A.c[d]) + B.half[d]);
+                }
+                coreMax = std::max(coreMax, B.epsMax);
             }
             std::sort(ranges.begin(), ranges.end());
             std::size_t merged = 0;
@@ -833,14 +848,25 @@ void FastSummation::run(const SourcesView& src,
                 }
             }
             ranges.resize(merged);
+            const bool inFloat = options_.singlePrecisionNearField &&
+                                 detail::NearSourcesFloat::fits(extent, coreMax);
+            if (inFloat) {
+                near.gather(ps, floatSources, ranges, A.c);
+            }
             for (std::size_t k = A.begin; k < A.end; ++k) {
                 const Real px = tTree.x[k];
                 const Real py = tTree.y[k];
                 const Real pz = tTree.z[k];
                 detail::TargetSums acc;
-                for (const auto& [jb, je] : ranges) {
-                    detail::p2pRequest(request, ps, jb, je, px, py, pz, rhoCut * rhoCut, acc);
-                    nearPairs += static_cast<double>(je - jb);
+                if (inFloat) {
+                    detail::p2pFloatRequest(request, near, px, py, pz, rhoCut * rhoCut, acc);
+                    nearPairs += static_cast<double>(near.count);
+                    singlePairs += static_cast<double>(near.count);
+                } else {
+                    for (const auto& [jb, je] : ranges) {
+                        detail::p2pRequest(request, ps, jb, je, px, py, pz, rhoCut * rhoCut, acc);
+                        nearPairs += static_cast<double>(je - jb);
+                    }
                 }
                 if (L) {
                     T.monomials(px - A.c[0], py - A.c[1], pz - A.c[2], mono.data(), nc1);
@@ -915,6 +941,7 @@ void FastSummation::run(const SourcesView& src,
         }
     }
     stats_.nearPairs = nearPairs;
+    stats_.singlePrecisionPairs = singlePairs;
     if (!sample.empty()) {
         const std::size_t m = sample.size();
         std::vector<Real> sx(m), sy(m), sz(m);

@@ -28,6 +28,10 @@ struct FastSummationOptions {
     /// core (velocity + gradient): ~9e6 pairs (N ~ 3000) for volume-filling particles with cores of
     /// 1.5 spacings, ~4e6 for sheets.
     double directBelowPairs = 1.0e7;
+    /// Sum the near field in single precision (engine/src/vortex/P2PKernelFloat.hpp: errors of a
+    /// few 1e-6 a pair against the 1e-4 the summation promises, twice the SIMD width); false sums
+    /// it in double, as the direct sum does.
+    bool singlePrecisionNearField = true;
     /// When > 0, each evaluation also sums this many (evenly spaced) targets directly and reports
     /// the sampled relative RMS error of the fast result in stats().
     std::size_t errorSampleCount = 0;
@@ -40,6 +44,7 @@ struct FastSummationStats {
     std::size_t targetCells = 0;  ///< Cells of the target tree.
     std::size_t m2lCount = 0;     ///< Cell-cell expansion interactions.
     double nearPairs = 0.0;       ///< Particle pairs summed with the exact Gaussian kernel.
+    double singlePrecisionPairs = 0.0;  ///< Of those, pairs summed in single precision.
     Real nearFieldRadius = 0.0;   ///< Near-field radius in core sizes (from the tolerance).
     Real sampledVelocityError =
         -1.0;  ///< Sampled relative RMS velocity error, or -1 if not sampled.

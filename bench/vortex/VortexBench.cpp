@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "mantafsi/vortex/FastSummation.hpp"
 
@@ -66,9 +67,9 @@ BENCHMARK(BM_DirectVelocityGradient)
     ->MeasureProcessCPUTime();
 
 /// Times one fast velocity + gradient evaluation of the particles on themselves and reports the
-/// sampled errors and tree statistics as counters.
+/// sampled errors (of one more evaluation, untimed: its check sums 200 targets directly) and tree
+/// statistics as counters.
 void measure(benchmark::State& state, const ParticleSet& p, FastSummationOptions opt) {
-    opt.errorSampleCount = 200;
     FastSummation fmm(opt);
     const FieldRequest req{true, true, false};
     FieldSamples out;
@@ -77,8 +78,12 @@ void measure(benchmark::State& state, const ParticleSet& p, FastSummationOptions
         fmm.evaluateSelf(p, req, out, 0.0, nullptr, nullptr, nullptr);
         benchmark::DoNotOptimize(out.velocity[0].data());
     }
-    state.counters["vel_err"] = fmm.stats().sampledVelocityError;
-    state.counters["grad_err"] = fmm.stats().sampledGradientError;
+    opt.errorSampleCount = 200;
+    FastSummation sampled(opt);
+    out.reset(p.size(), req);
+    sampled.evaluateSelf(p, req, out, 0.0, nullptr, nullptr, nullptr);
+    state.counters["vel_err"] = sampled.stats().sampledVelocityError;
+    state.counters["grad_err"] = sampled.stats().sampledGradientError;
     state.counters["m2l"] = static_cast<double>(fmm.stats().m2lCount);
     state.counters["near_pairs"] = fmm.stats().nearPairs;
 }
@@ -126,6 +131,23 @@ void BM_FastCubeOverlap(benchmark::State& state) {
 }
 BENCHMARK(BM_FastCubeOverlap)
     ->ArgsProduct({{100000}, {25, 100, 125, 150}})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
+
+/// Near field in single against double precision (args {N, wake?, single?}), one core.
+void BM_FastNearFieldPrecision(benchmark::State& state) {
+    FastSummationOptions opt;
+    opt.singlePrecisionNearField = state.range(2) != 0;
+    const bool wake = state.range(1) != 0;
+    state.SetLabel(std::string(wake ? "wake" : "cube") +
+                   (opt.singlePrecisionNearField ? ", float" : ", double"));
+    omp_set_num_threads(1);
+    const auto n = static_cast<std::size_t>(state.range(0));
+    measure(state, wake ? sheet(n, 2) : cube(n, 2), opt);
+}
+BENCHMARK(BM_FastNearFieldPrecision)
+    ->ArgsProduct({{100000}, {0, 1}, {0, 1}})
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
     ->Iterations(1);

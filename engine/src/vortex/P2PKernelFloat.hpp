@@ -11,7 +11,8 @@
 //
 // Precision: a target leaf's near sources are gathered once into float arrays relative to the
 // leaf's centre, so the coordinates' magnitude costs no digits, in units of the largest core L and
-// the largest strength component S, so that nothing over- or underflows whatever the units. The
+// the largest strength component S of all the sources, so that nothing over- or underflows
+// whatever the units. The
 // sums of each group of kGroupBlocks blocks (32 terms a lane) are carried into double. Stated
 // bounds (tested in tests/unit/vortex/NearFieldFloatTest.cpp against long double and the double
 // direct sum):

@@ -24,9 +24,12 @@ struct FastSummationOptions {
     /// kernel by less than this (relative): it sets the near-field radius in core sizes (5.55 eps
     /// at the default 1e-6). Cells closer than that to each other are summed with the exact kernel.
     Real regularisationTolerance = 1e-6;
-    /// Below this many source-target pairs the direct sum is used. Break-even measured on one AVX2
-    /// core (velocity + gradient): ~9e6 pairs (N ~ 3000) for volume-filling particles with cores of
-    /// 1.5 spacings, ~4e6 for sheets.
+    /// Below this many source-target pairs the direct sum (double, exact) is used. With the near
+    /// field in double the break-even on one AVX2 core (velocity + gradient) was ~9e6 pairs
+    /// (N ~ 3000) for volume-filling particles with cores of 1.5 spacings, ~4e6 for sheets; with
+    /// it in single precision the fast summation is 2-5x cheaper from N = 250 on
+    /// (`BM_BreakEven`), so this is no longer the break-even: small sets (a wake's first steps,
+    /// at most ~0.1 s an evaluation) keep the exact sum.
     double directBelowPairs = 1.0e7;
     /// Sum the near field in single precision (engine/src/vortex/P2PKernelFloat.hpp: errors of a
     /// few 1e-6 a pair against the 1e-4 the summation promises, twice the SIMD width); false sums

@@ -160,17 +160,9 @@ void BM_BreakEven(benchmark::State& state) {
     const bool fast = state.range(2) != 0;
     state.SetLabel(std::string(wake ? "wake" : "cube") + (fast ? ", fast" : ", direct"));
     omp_set_num_threads(1);
-    const ParticleSet p = wake ? sheet(n, 2) : cube(n, 2);
     FastSummationOptions opt;
     opt.directBelowPairs = fast ? 0.0 : 1e300;
-    FastSummation fmm(opt);
-    const FieldRequest req{true, true, false};
-    FieldSamples out;
-    for (auto _ : state) {
-        out.reset(n, req);
-        fmm.evaluateSelf(p, req, out, 0.0, nullptr, nullptr, nullptr);
-        benchmark::DoNotOptimize(out.velocity[0].data());
-    }
+    measure(state, wake ? sheet(n, 2) : cube(n, 2), opt);
 }
 BENCHMARK(BM_BreakEven)
     ->ArgsProduct({{250, 500, 1000, 2000, 4000}, {0, 1}, {0, 1}})

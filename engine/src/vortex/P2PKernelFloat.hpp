@@ -196,8 +196,7 @@ struct NearSourcesFloat {
     std::vector<float> x, y, z, ax, ay, az, eps, invEps2, coef;
     std::size_t count = 0;  // real sources (the arrays hold count rounded up to 8)
     double centre[3] = {0, 0, 0};
-    double length = 1.0;
-    double strength = 0.0;
+    const FloatSources* frame = nullptr;  // the units (length, strength) of the arrays
 
     /// Whether a leaf whose targets and near sources lie within `extent` (per axis) of its centre,
     /// the largest of those sources' cores being `coreMax`, may be summed in float.
@@ -215,16 +214,15 @@ struct NearSourcesFloat {
         centre[0] = c[0];
         centre[1] = c[1];
         centre[2] = c[2];
-        length = f.length;
-        strength = f.strength;
+        frame = &f;
         const std::size_t padded = (count + 7) / 8 * 8;
         for (auto* v : {&x, &y, &z, &ax, &ay, &az, &eps, &invEps2, &coef}) {
             v->resize(padded);
         }
-        if (strength == 0.0) {
+        if (f.strength == 0.0) {
             return;
         }
-        const double invL = 1.0 / length;
+        const double invL = 1.0 / f.length;
         std::size_t k = 0;
         for (const auto& [jb, je] : ranges) {
             float* __restrict fx = x.data() + k - jb;
@@ -418,10 +416,10 @@ inline void p2pFloat(const NearSourcesFloat& s,
                      Real rho2Singular,
                      TargetSums& acc) {
     using namespace floatk;
-    if (s.strength == 0.0 || s.count == 0) {
+    if (s.frame == nullptr || s.frame->strength == 0.0 || s.count == 0) {
         return;
     }
-    const double invL = 1.0 / s.length;
+    const double invL = 1.0 / s.frame->length;
     const __m256 tx = set(static_cast<float>((px - s.centre[0]) * invL));
     const __m256 ty = set(static_cast<float>((py - s.centre[1]) * invL));
     const __m256 tz = set(static_cast<float>((pz - s.centre[2]) * invL));
@@ -487,7 +485,7 @@ inline void p2pFloat(const NearSourcesFloat& s,
     }
     flush();
     // Back to SI units: velocity S / L^2, gradient and vorticity S / L^3.
-    const double su = s.strength * invL * invL;
+    const double su = s.frame->strength * invL * invL;
     const double sg = su * invL;
     if constexpr (kVel) {
         for (int c = 0; c < 3; ++c) {

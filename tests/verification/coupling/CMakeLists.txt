@@ -2,4 +2,4 @@ mantafsi_test(coupling_verification_tests
     SOURCES CoupledSanityTest.cpp
     LIBS mantafsi_coupling mantafsi_caseio
     LABELS verification
-    TIMEOUT 300)
+    TIMEOUT 600)

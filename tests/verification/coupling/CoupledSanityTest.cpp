@@ -230,6 +230,31 @@ TEST(CoupledSimulation, MantaBaselineWithTheRealFinMassesConvergesThroughBothStr
     EXPECT_LE(capped, 1);
 }
 
+// Issue 5 sanity check: over a periodic cycle what the motors put into the fins is what the
+// fins put into the water. The last of the baseline's two cycles (the body is clamped, the
+// skeleton's energy and gravity's work return to their values at the cycle's start): the mean
+// motor power 2 τ φ̇ and the panels' mean input power −Σ F·v agree within 5 % (the issue's
+// figure). Measured: 2.3 % more input than motor power (715 against 699 W); with half the time
+// step (and twice the wake-panel rows, the same panel wake behind the edge) 1.0 % (731 against
+// 724 W): the gap is the time discretisation's (the panels' velocities are BDF2 differences of
+// their positions, the structure's its HHT ones).
+TEST(CoupledSimulation, MotorPowerOverTheLastCycleIsThePowerPutIntoTheWater) {
+    const model::Case c = presetCase("manta-baseline", 4.0);
+    coupling::CoupledSimulation sim(c);
+    std::vector<coupling::StepRecord> steps;
+    while (sim.step() < sim.stepCount()) steps.push_back(sim.advance());
+    ASSERT_EQ(steps.size(), 160u);
+    const auto s = coupling::summarize(steps, sim.reference(), false);
+    ASSERT_TRUE(s.lastCycle.has_value());
+    const coupling::CycleAverages& last = *s.lastCycle;
+    EXPECT_NEAR(last.t0, 2.0, 1e-9);
+    EXPECT_NEAR(last.t1, 4.0, 1e-9);
+    std::printf("manta-baseline, last cycle: input power %.1f W, motor power %.1f W (ratio %.4f)\n",
+                last.meanInputPower, last.meanMotorPower, last.meanMotorPower / last.meanInputPower);
+    ASSERT_GT(last.meanInputPower, 0.0);
+    EXPECT_NEAR(last.meanMotorPower / last.meanInputPower, 1.0, 0.05);
+}
+
 // Issue 5 sanity check: with a very stiff skeleton the coupled run is the prescribed rigid-motion
 // run (structure.rigid: the skeleton turned about the motor axis by φ(t), mapped to the panels
 // through the same interface, no structural solve). The start-up is the one from rest: the

@@ -139,6 +139,12 @@ public:
             return;
         }
         if (p.steps <= 0 || p.step == 0) return;
+        if (!p.warning.empty()) {
+            // Every warning gets its own line, on a terminal too: a user should see each step
+            // the coupling accepted unconverged, not only the count in summary.json.
+            std::fprintf(stderr, "%swarning: %s\n", tty_ && open_ ? "\n" : "", p.warning.c_str());
+            open_ = false;
+        }
         const long every = std::max<long>(1, p.steps / 50);
         if (!tty_ && p.step % every != 0 && p.step != p.steps) return;
         std::fprintf(stderr, "%sstep %ld/%ld (%5.1f%%)  t = %.4g s  particles %ld  FSI iterations %d  ETA %s%s",

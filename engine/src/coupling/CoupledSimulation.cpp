@@ -776,6 +776,7 @@ struct CoupledSimulation::Impl {
         rec.fsiRelativeResidual = crec.relativeResidualNorms.empty() ? 0.0 : crec.relativeResidualNorms.back();
         rec.omega = crec.omegas.empty() ? 0.0 : crec.omegas.back();
         rec.fsiConverged = crec.converged;
+        rec.fsiWarning = crec.warning;
         rec.fsiResiduals = crec.residualNorms;
         rec.fsiOmegas = crec.omegas;
         rec.newtonIterations = report.iterations;

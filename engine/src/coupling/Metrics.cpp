@@ -89,6 +89,7 @@ RunSummary summarize(const std::vector<StepRecord>& s, const RunReference& ref, 
         out.fsiIterationsTotal += r.fsiIterations;
         out.fsiIterationsMax = std::max(out.fsiIterationsMax, r.fsiIterations);
         out.fsiUnconvergedSteps += r.fsiConverged ? 0 : 1;
+        if (!r.fsiWarning.empty()) out.fsiWarnings.push_back({r.step, r.time, r.fsiWarning});
         out.remeshes += r.particlesRemeshed > 0 ? 1 : 0;
         out.remeshDroppedStrength += r.remeshDroppedStrength;
         out.wall.panels += r.wall.panels;

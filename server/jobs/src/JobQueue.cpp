@@ -22,6 +22,10 @@ using Clock = std::chrono::steady_clock;
 std::string progressMessage(const runner::Progress& p) {
     std::string m = p.stage.empty() ? std::string("running") : p.stage;
     if (p.steps > 0) m += ": step " + std::to_string(p.step) + " of " + std::to_string(p.steps);
+    if (p.warnings > 0) {
+        m += " (" + std::to_string(p.warnings) + (p.warnings == 1 ? " step" : " steps") +
+             " accepted unconverged, see summary.json fsi.warnings)";
+    }
     return m;
 }
 

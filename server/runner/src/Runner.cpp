@@ -98,6 +98,8 @@ json summaryJson(const coupling::RunSummary& s, const coupling::RunReference& re
     if (s.tipPhaseLagDeg) j["tipPhaseLagDeg"] = *s.tipPhaseLagDeg;
     j["fsi"] = {{"iterationsMean", s.fsiIterationsMean}, {"iterationsMax", s.fsiIterationsMax},
                 {"iterationsTotal", s.fsiIterationsTotal}, {"unconvergedSteps", s.fsiUnconvergedSteps}};
+    j["fsi"]["warnings"] = json::array();
+    for (const auto& w : s.fsiWarnings) j["fsi"]["warnings"].push_back({{"step", w.step}, {"time", w.time}, {"message", w.message}});
     j["wallTime"] = {{"panels", s.wall.panels}, {"particles", s.wall.particles}, {"structure", s.wall.structure},
                      {"mapping", s.wall.mapping}, {"total", s.wall.total}};
     j["particlesAtEnd"] = s.particlesAtEnd;
@@ -142,16 +144,28 @@ json timeseriesJson(const std::vector<coupling::StepRecord>& steps, const coupli
     column("Fx", [](const auto& r) { return r.force.x; });
     column("Fy", [](const auto& r) { return r.force.y; });
     column("Fz", [](const auto& r) { return r.force.z; });
+    column("Mx", [](const auto& r) { return r.moment.x; });
+    column("My", [](const auto& r) { return r.moment.y; });
+    column("Mz", [](const auto& r) { return r.moment.z; });
     column("CT", [](const auto& r) { return r.thrustCoefficient; });
     column("Pin", [](const auto& r) { return r.inputPower; });
     column("motorAngle", [](const auto& r) { return r.motorAngle; });
     column("motorTorque", [](const auto& r) { return r.motorTorque; });
+    column("motorPower", [](const auto& r) { return r.motorPower; });
     column("bodyZ", [](const auto& r) { return r.bodyZ; });
     column("fsiIterations", [](const auto& r) { return r.fsiIterations; });
     column("fsiResidual", [](const auto& r) { return r.fsiResidual; });
+    column("fsiRelativeResidual", [](const auto& r) { return r.fsiRelativeResidual; });
     column("omega", [](const auto& r) { return r.omega; });
+    column("fsiConverged", [](const auto& r) { return r.fsiConverged; });
+    column("newtonIterations", [](const auto& r) { return r.newtonIterations; });
     column("particles", [](const auto& r) { return r.particles; });
     column("particlesRemeshed", [](const auto& r) { return r.particlesRemeshed; });
+    column("wallPanels", [](const auto& r) { return r.wall.panels; });
+    column("wallParticles", [](const auto& r) { return r.wall.particles; });
+    column("wallStructure", [](const auto& r) { return r.wall.structure; });
+    column("wallMapping", [](const auto& r) { return r.wall.mapping; });
+    column("wallTotal", [](const auto& r) { return r.wall.total; });
     j["tracked"] = json::object();
     for (std::size_t k = 0; k < ref.trackedNames.size(); ++k) {
         json a = json::array();
@@ -164,9 +178,11 @@ json timeseriesJson(const std::vector<coupling::StepRecord>& steps, const coupli
         for (const auto& r : steps) a.push_back(k < r.ribPitch.size() ? r.ribPitch[k] : 0.0);
         j["ribPitch"][ref.ribNames[k]] = std::move(a);
     }
-    j["units"] = {{"t", "s"}, {"Fx", "N"}, {"Fy", "N"}, {"Fz", "N"}, {"CT", "1"}, {"Pin", "W"}, {"motorAngle", "rad"},
-                  {"motorTorque", "N m"}, {"bodyZ", "m"}, {"tracked", "root chords"}, {"ribPitch", "rad"},
-                  {"fsiResidual", "m"}};
+    j["units"] = {{"t", "s"}, {"Fx", "N"}, {"Fy", "N"}, {"Fz", "N"}, {"Mx", "N m"}, {"My", "N m"}, {"Mz", "N m"},
+                  {"CT", "1"}, {"Pin", "W"}, {"motorAngle", "rad"}, {"motorTorque", "N m"}, {"motorPower", "W"},
+                  {"bodyZ", "m"}, {"tracked", "root chords"}, {"ribPitch", "rad"}, {"fsiResidual", "m"},
+                  {"fsiRelativeResidual", "1"}, {"wallPanels", "s"}, {"wallParticles", "s"}, {"wallStructure", "s"},
+                  {"wallMapping", "s"}, {"wallTotal", "s"}};
     return j;
 }
 
@@ -327,6 +343,8 @@ Outcome runCase(const json& normalizedCase, const fs::path& outDir, const Option
             p.simulatedTime = r.time;
             p.particles = r.particles;
             p.fsiIterations = r.fsiIterations;
+            p.warning = r.fsiWarning;
+            p.warnings += r.fsiWarning.empty() ? 0 : 1;
             p.etaSeconds = loopElapsed / static_cast<double>(p.step) * static_cast<double>(p.steps - p.step);
             if (snapshots.wants(p.step)) snapshots.write(*sim, progress, p);
             p.stage = "time loop";

@@ -183,3 +183,44 @@ TEST_F(RealSolver, CancellingARunningJobStopsItAndKeepsPartialResults) {
     EXPECT_EQ(res["status"], "dismissed");
     EXPECT_EQ(res["complete"], false);
 }
+
+// numerics.coupling.onNonConvergence: at its iteration cap a step is accepted with a warning
+// that reaches summary.json ("warn", the default), or the job fails with coupling-diverged.
+TEST_F(RealSolver, CouplingAtItsCapWarnsOrFailsAsTheCaseSays) {
+    json c = json::parse(smoke_);
+    c["numerics"]["coupling"]["maxIterations"] = 4;
+    const std::string warned = client_->postJson("/jobs", c.dump()).json()["jobID"];
+    c["numerics"]["coupling"]["onNonConvergence"] = "fail";
+    const std::string failed = client_->postJson("/jobs", c.dump()).json()["jobID"];
+
+    const auto w = waitForFinal(*client_, warned, 120s);
+    ASSERT_EQ(w["status"], "successful") << w.dump();
+    const auto results = client_->get("/jobs/" + warned + "/results").json();
+    const auto fsi = results["summary"]["fsi"];
+    ASSERT_TRUE(fsi["warnings"].is_array()) << fsi.dump();
+    EXPECT_GT(fsi["unconvergedSteps"].get<long>(), 0);
+    EXPECT_EQ(fsi["warnings"].size(), fsi["unconvergedSteps"].get<std::size_t>());
+    for (const auto& x : fsi["warnings"]) {
+        EXPECT_NE(x["message"].get<std::string>().find("did not converge in step " + std::to_string(x["step"].get<long>())),
+                  std::string::npos)
+            << x.dump();
+    }
+    // timeseries.json carries the CSV's per-step columns, the convergence flag among them.
+    bool sawTimeseries = false;
+    for (const auto& a : results["artifacts"]) {
+        if (a["name"] != "timeseries.json") continue;
+        sawTimeseries = true;
+        const auto ts = json::parse(client_->get(a["href"]).body);
+        for (const char* column : {"Mx", "My", "Mz", "motorPower", "fsiRelativeResidual", "newtonIterations", "wallTotal"})
+            EXPECT_EQ(ts[column].size(), ts["t"].size()) << column;
+        long unconverged = 0;
+        for (const auto& v : ts["fsiConverged"]) unconverged += v.get<bool>() ? 0 : 1;
+        EXPECT_EQ(unconverged, fsi["unconvergedSteps"].get<long>());
+    }
+    EXPECT_TRUE(sawTimeseries);
+
+    const auto f = waitForFinal(*client_, failed, 120s);
+    EXPECT_EQ(f["status"], "failed") << f.dump();
+    EXPECT_EQ(f["failure"]["kind"], "coupling-diverged") << f.dump();
+    EXPECT_NE(f["failure"]["message"].get<std::string>().find("did not converge"), std::string::npos) << f.dump();
+}

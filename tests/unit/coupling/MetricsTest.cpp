@@ -1,4 +1,5 @@
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -65,4 +66,19 @@ TEST(RunSummary, RunShorterThanACycleHasNoCycleAverages) {
     const auto sum = summarize(steps(39, 0), reference(), false);
     EXPECT_FALSE(sum.lastCycle.has_value());
     EXPECT_FALSE(sum.allCycles.has_value());
+}
+
+TEST(RunSummary, ListsEveryStepAcceptedWithAWarning) {
+    auto s = steps(80, 0);
+    for (const std::size_t k : {std::size_t{6}, std::size_t{41}}) {
+        s[k].fsiConverged = false;
+        s[k].fsiWarning = "coupling did not converge in step " + std::to_string(s[k].step);
+    }
+    const auto sum = summarize(s, reference(), false);
+    EXPECT_EQ(sum.fsiUnconvergedSteps, 2);
+    ASSERT_EQ(sum.fsiWarnings.size(), 2u);
+    EXPECT_EQ(sum.fsiWarnings[0].step, 7);
+    EXPECT_NEAR(sum.fsiWarnings[0].time, 0.175, 1e-12);
+    EXPECT_EQ(sum.fsiWarnings[0].message, "coupling did not converge in step 7");
+    EXPECT_EQ(sum.fsiWarnings[1].step, 42);
 }

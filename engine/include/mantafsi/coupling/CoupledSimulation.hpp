@@ -39,6 +39,8 @@ struct StepRecord {
     double fsiRelativeResidual = 0;///< Final residual / RMS displacement, –.
     double omega = 0.0;            ///< Last relaxation factor applied (0 if none).
     bool fsiConverged = true;      ///< The coupling tolerance was met.
+    /// Why the step was accepted unconverged (onNonConvergence "warn"), else empty.
+    std::string fsiWarning;
     std::vector<double> fsiResiduals;  ///< RMS interface residual of every iteration, m.
     std::vector<double> fsiOmegas;     ///< Relaxation factor after every non-final iteration.
     int newtonIterations = 0;      ///< Structural Newton iterations of the accepted trial.

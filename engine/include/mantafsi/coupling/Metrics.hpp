@@ -41,6 +41,13 @@ struct TrackedHarmonic {
     double phaseLagDeg = 0.0;  ///< Phase relative to the reference, degrees in (−180, 180]; > 0 lags.
 };
 
+/// A step accepted with a warning (so far: its coupling unconverged at the cap).
+struct StepWarning {
+    long step = 0;
+    double time = 0.0;  ///< s.
+    std::string message;
+};
+
 /// Everything summary.json reports about a (possibly partial) run.
 struct RunSummary {
     long steps = 0;
@@ -59,6 +66,8 @@ struct RunSummary {
     int fsiIterationsMax = 0;
     long fsiIterationsTotal = 0;
     long fsiUnconvergedSteps = 0;
+    /// Every step accepted unconverged, with the coupling's message.
+    std::vector<StepWarning> fsiWarnings;
     StageTimes wall;                          ///< Summed over the steps.
     long particlesAtEnd = 0;
     long remeshes = 0;                   ///< Steps that redistributed particles onto the lattice.

@@ -20,6 +20,8 @@ struct Progress {
     int fsiIterations = 0;       ///< Coupling iterations of the last step.
     double etaSeconds = 0.0;     ///< Estimated wall time left, s.
     std::string stage;           ///< What is being done ("building", "time loop", "rendering", "writing").
+    std::string warning;         ///< The last step's warning (accepted unconverged), else empty.
+    long warnings = 0;           ///< Steps accepted with a warning so far.
 };
 
 /// A file the run wrote into its output directory.

@@ -14,6 +14,22 @@ namespace mantafsi::coupling {
 
 namespace {
 
+/// What to try when the fixed point diverges, for the scheme that diverged.
+const char* divergenceAdvice(CouplingScheme scheme) {
+    switch (scheme) {
+        case CouplingScheme::Explicit:
+        case CouplingScheme::ConstantRelaxation:
+            return "lower omega0, use Aitken or IQN-ILS, or reduce the time step";
+        case CouplingScheme::Aitken:
+            return "lower omega0 or omegaMax, use IQN-ILS, or reduce the time step";
+        case CouplingScheme::IqnIls:
+        case CouplingScheme::IqnImvj:
+            break;
+    }
+    return "raise iqnFilter (it drops nearly dependent secant pairs), lower omega0 (the first "
+           "iteration's relaxation), or reduce the time step";
+}
+
 using Vector = Eigen::VectorXd;
 
 double rms(const Vector& v) {
@@ -269,8 +285,7 @@ std::vector<double> FixedPointCoupling::iterate(std::span<const double> dSpan,
         std::ostringstream os;
         os << "coupling diverged in step " << s.record.step << ": residual " << rNorm
            << " m at iteration " << k << " exceeds " << cfg.divergenceRatio
-           << " x the first residual " << s.firstResidual
-           << " m; lower omega0, use Aitken or IQN-ILS, or reduce the time step";
+           << " x the first residual " << s.firstResidual << " m; " << divergenceAdvice(cfg.scheme);
         throw NumericalError(FailureKind::CouplingDiverged, os.str(), s.record.step, k);
     }
     if (cfg.scheme == CouplingScheme::IqnIls || cfg.scheme == CouplingScheme::IqnImvj) {

@@ -3,15 +3,18 @@
 case, the outcome, time steps, wall time with the share of each stage (panels, particles,
 structure, mapping), FSI iterations per step, peak memory and the cycle-averaged C_T and eta.
 
-Usage: bench/cases/run_cases.py [PRESET[:CYCLES] ...]
+Usage: bench/cases/run_cases.py [PRESET[:CYCLES][@SCHEME] ...]
   default: smoke heathcote-wing manta-free manta-baseline (as bundled). ":CYCLES" overrides
-  /numerics/cycles (e.g. manta-baseline:0.25 for a quick look). The runs use every core
+  /numerics/cycles (e.g. manta-baseline:0.25 for a quick look); "@SCHEME" the coupling scheme
+  /numerics/coupling/scheme (e.g. "manta-baseline manta-baseline@aitken" compares the preset's
+  IQN-ILS with Aitken, iterations per step and time, in one invocation). The runs use every core
   (MANTAFSI_THREADS sets the solver threads); case and results go to build/bench-cases/ (or
   $MANTAFSI_BENCH_OUT). A case that fails (e.g. the coupling diverges) is reported with its
   typed reason, not hidden.
 """
 import json
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -24,14 +27,19 @@ DEFAULT = ["smoke", "heathcote-wing", "manta-free", "manta-baseline"]
 
 
 def run(spec):
-    name, _, cycles = spec.partition(":")
-    out = OUT / spec.replace(":", "-")
+    spec_no_scheme, _, scheme = spec.partition("@")
+    name, _, cycles = spec_no_scheme.partition(":")
+    out = OUT / spec.replace(":", "-").replace("@", "-")
+    # A fresh folder: files of an earlier run must not pass for this one's.
+    shutil.rmtree(out, ignore_errors=True)
     out.mkdir(parents=True, exist_ok=True)
     case = json.loads(subprocess.run([str(BIN), "presets", name], check=True, capture_output=True, text=True).stdout)
     numerics = case["numerics"]
     if cycles:
         # The duration the way the preset gives it (cycles, or an end time of cycles / f), and
         # only the snapshots that still fall inside the run.
+        # Exactly that many cycles: a preset that runs until periodic stops at them instead.
+        numerics.pop("untilPeriodic", None)
         if "cycles" in numerics:
             numerics["cycles"] = float(cycles)
             end = float(cycles) / case["motion"]["frequency"]
@@ -41,6 +49,8 @@ def run(spec):
         outputs = case.get("outputs", {})
         if "snapshotTimes" in outputs:
             outputs["snapshotTimes"] = [t for t in outputs["snapshotTimes"] if t <= end] or [end]
+    if scheme:
+        numerics.setdefault("coupling", {})["scheme"] = scheme
     case_file = out / "case.json"
     case_file.write_text(json.dumps(case, indent=2))
     env = dict(os.environ)
@@ -53,7 +63,8 @@ def run(spec):
     result = out / "run" / "summary.json"
     if not result.exists():
         sys.exit(f"{spec}: the run wrote no summary (see the message above)")
-    return name + (f" ({cycles} cycles)" if cycles else ""), wall, json.loads(result.read_text())
+    label = name + (f" ({cycles} cycles)" if cycles else "") + (f" [{scheme}]" if scheme else "")
+    return label, wall, json.loads(result.read_text())
 
 
 def fmt(v, spec="{:.4g}"):

@@ -190,6 +190,16 @@ int commandRun(const std::string& caseArg, const std::string& outDir, int thread
         case runner::Outcome::Status::Completed:
             std::cout << "successful: " << s.value("steps", 0L) << " steps; C_T = " << number("thrustCoefficient")
                       << ", efficiency = " << number("efficiency") << " (last cycle); results in " << outDir << '\n';
+            if (s.contains("periodicity")) {
+                const auto& p = s["periodicity"];
+                if (p.value("reached", false)) {
+                    std::cout << "periodic after " << p.value("cycles", 0) << " cycles (C_T and input power within "
+                              << 100.0 * p.value("tolerance", 0.0) << " % of the cycle before)\n";
+                } else {
+                    std::cerr << "mantafsi: warning: not periodic after " << p.value("cycles", 0)
+                              << " cycles (numerics.untilPeriodic.maxCycles); summary.json periodicity has the last changes\n";
+                }
+            }
             return kExitOk;
         case runner::Outcome::Status::Cancelled:
             std::cerr << "mantafsi: stopped after step " << s.value("steps", 0L) << "; partial results (marked incomplete) in "

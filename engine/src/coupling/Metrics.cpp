@@ -1,6 +1,7 @@
 #include "mantafsi/coupling/Metrics.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Dense>
 
@@ -74,6 +75,30 @@ CycleAverages averages(const std::vector<StepRecord>& s, const RunReference& ref
 }
 
 }  // namespace
+
+std::optional<Periodicity> periodicity(const std::vector<StepRecord>& s, const RunReference& ref, int cycles) {
+    if (cycles < 2 || s.size() < 2 || ref.frequency <= 0.0) return std::nullopt;
+    const double period = 1.0 / ref.frequency;
+    const double dt = s[1].time - s[0].time;
+    // The sample nearest each cycle boundary (time steps need not divide the period exactly).
+    const auto at = [&](int k) {
+        double best = 0.0;
+        for (const auto& r : s)
+            if (std::abs(r.time - k * period) < std::abs(best - k * period)) best = r.time;
+        return best;
+    };
+    if (s.back().time < cycles * period - 0.5 * dt) return std::nullopt;
+    const CycleAverages before = averages(s, ref, at(cycles - 2), at(cycles - 1), 1);
+    const CycleAverages last = averages(s, ref, at(cycles - 1), at(cycles), 1);
+    const auto change = [](double was, double now) {
+        return now != 0.0 ? std::abs(now - was) / std::abs(now) : std::numeric_limits<double>::infinity();
+    };
+    Periodicity p;
+    p.cycles = cycles;
+    p.thrustChange = change(before.thrustCoefficient, last.thrustCoefficient);
+    p.powerChange = change(before.meanInputPower, last.meanInputPower);
+    return p;
+}
 
 RunSummary summarize(const std::vector<StepRecord>& s, const RunReference& ref, bool heavingRoot) {
     RunSummary out;

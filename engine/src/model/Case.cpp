@@ -6,6 +6,8 @@ namespace mantafsi::model {
 
 Real Case::endTime() const {
     if (numerics.endTime) return *numerics.endTime;
+    if (numerics.untilPeriodic && motion.frequency > 0.0)
+        return numerics.untilPeriodic->maxCycles / motion.frequency;
     if (numerics.cycles && motion.frequency > 0.0) return *numerics.cycles / motion.frequency;
     return 0.0;
 }

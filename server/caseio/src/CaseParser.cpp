@@ -102,6 +102,13 @@ model::Numerics numerics(const json& n) {
     out.timeStep = n["timeStep"];
     if (n.contains("endTime")) out.endTime = n["endTime"].get<double>();
     if (n.contains("cycles")) out.cycles = n["cycles"].get<double>();
+    if (n.contains("untilPeriodic")) {
+        const json& u = n["untilPeriodic"];
+        model::Numerics::UntilPeriodic up;
+        up.tolerance = u["tolerance"].get<double>();
+        up.maxCycles = u["maxCycles"].get<int>();
+        out.untilPeriodic = up;
+    }
     const json& p = n["particles"];
     out.particles.coreSizeFactor = p["coreSizeFactor"];
     out.particles.stretching = p["stretching"] == "classic" ? model::Particles::Stretching::Classic : model::Particles::Stretching::Transposed;
@@ -156,6 +163,7 @@ model::Outputs outputs(const json& o) {
     model::Outputs out;
     for (const auto& t : o["trackedPoints"]) out.trackedPoints.push_back({t["name"], t["node"]});
     out.snapshotTimes = o["snapshotTimes"].get<std::vector<double>>();
+    out.snapshotAtEnd = o["snapshotAtEnd"].get<bool>();
     for (const auto& i : o["images"]) {
         out.images.push_back({i["name"], i["view"], i["layers"].get<std::vector<std::string>>(), i["q"], i["width"], i["height"]});
     }

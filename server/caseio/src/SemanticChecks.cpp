@@ -248,8 +248,19 @@ private:
             fail("/numerics/cycles", "a static case has no cycles; give /numerics/endTime in seconds");
             return;
         }
+        const bool untilPeriodic = n.contains("untilPeriodic");
+        if (untilPeriodic && !hasCycles) {
+            fail("/numerics/untilPeriodic", "runs whole cycles: give /numerics/cycles (the least the run does) instead of endTime");
+            return;
+        }
+        if (untilPeriodic && n["untilPeriodic"]["maxCycles"].get<double>() < n["cycles"].get<double>()) {
+            fail("/numerics/untilPeriodic/maxCycles", "found ", n["untilPeriodic"]["maxCycles"].get<int>(), ", fewer than /numerics/cycles (",
+                 n["cycles"].get<double>(), "); give at least as many");
+            return;
+        }
         const double dt = n["timeStep"];
-        const double end = hasEnd ? n["endTime"].get<double>() : n["cycles"].get<double>() / doc_["motion"]["frequency"].get<double>();
+        const double cycles = untilPeriodic ? n["untilPeriodic"]["maxCycles"].get<double>() : (hasCycles ? n["cycles"].get<double>() : 0.0);
+        const double end = hasEnd ? n["endTime"].get<double>() : cycles / doc_["motion"]["frequency"].get<double>();
         if (dt > end) fail("/numerics/timeStep", "found ", dt, " s, longer than the run (", end, " s)");
         const double steps = static_cast<double>(model::stepsFor(end, dt));
         if (steps > static_cast<double>(limits_.maxSteps)) {
@@ -301,8 +312,8 @@ private:
             const std::string name = o["images"][i]["name"];
             if (!names.insert(name).second) fail("/outputs/images/" + std::to_string(i) + "/name", "image name \"", name, "\" is used twice");
         }
-        if (!o["images"].empty() && o["snapshotTimes"].empty()) {
-            fail("/outputs/snapshotTimes", "images are requested but no snapshot time is given; add e.g. the end time");
+        if (!o["images"].empty() && o["snapshotTimes"].empty() && !o["snapshotAtEnd"].get<bool>()) {
+            fail("/outputs/snapshotTimes", "images are requested but no snapshot time is given; add e.g. the end time, or set /outputs/snapshotAtEnd");
         }
     }
 

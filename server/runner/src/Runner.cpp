@@ -3,6 +3,7 @@
 #include <omp.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -202,7 +203,8 @@ public:
         needQ_ |= c.outputs.vtk;
     }
 
-    bool wants(long step) const { return steps_.count(step) > 0; }
+    /// Whether step `step` gets a snapshot; `last`: the run ends with it.
+    bool wants(long step, bool last) const { return steps_.count(step) > 0 || (last && case_.outputs.snapshotAtEnd); }
 
     void write(const coupling::CoupledSimulation& sim, const ProgressCallback& progress, Progress p) {
         p.stage = "snapshot";
@@ -260,6 +262,37 @@ private:
 
 }  // namespace
 
+namespace {
+
+/// numerics.untilPeriodic after step records.back(): when that step ends a whole cycle past the
+/// case's `cycles` (and the second), compares it with the cycle before; records the comparison in
+/// `report` and says whether the run is periodic.
+bool periodicNow(const model::Case& c, const std::vector<coupling::StepRecord>& records, const coupling::RunReference& ref,
+                 json& report) {
+    const auto& until = *c.numerics.untilPeriodic;
+    const double f = c.motion.frequency;
+    const double dt = c.numerics.timeStep;
+    const double t = records.back().time;
+    const int whole = static_cast<int>(std::floor((t + 0.5 * dt) * f));
+    // Only the step nearest the end of cycle `whole` ends it.
+    if (whole < 1 || std::abs(t - whole / f) > 0.5 * dt) return false;
+    if (report.is_null()) {
+        report = {{"reached", false}, {"cycles", whole}, {"tolerance", until.tolerance}, {"maxCycles", until.maxCycles},
+                  {"thrustChange", nullptr}, {"powerChange", nullptr}};
+    }
+    report["cycles"] = whole;
+    const int least = std::max(2, static_cast<int>(std::ceil(c.numerics.cycles.value_or(2.0) - 1e-9)));
+    if (whole < least) return false;
+    const auto p = coupling::periodicity(records, ref, whole);
+    if (!p) return false;
+    report["thrustChange"] = p->thrustChange;
+    report["powerChange"] = p->powerChange;
+    report["reached"] = p->reached(until.tolerance);
+    return p->reached(until.tolerance);
+}
+
+}  // namespace
+
 Outcome runCase(const json& normalizedCase, const fs::path& outDir, const Options& options, const ProgressCallback& progress,
                 const std::atomic<bool>& cancel) {
     Outcome out;
@@ -268,6 +301,8 @@ Outcome runCase(const json& normalizedCase, const fs::path& outDir, const Option
     std::vector<coupling::StepRecord> records;
     std::optional<coupling::CoupledSimulation> sim;
     bool complete = false;
+    // numerics.untilPeriodic: the last comparison of two whole cycles, for summary.json.
+    json periodicity;
 
     const int threads = options.threads > 0 ? options.threads : normalizedCase["numerics"].value("threads", 0);
     if (threads > 0) omp_set_num_threads(threads);
@@ -297,6 +332,7 @@ Outcome runCase(const json& normalizedCase, const fs::path& outDir, const Option
             out.summary["status"] = statusName;
             out.summary["peakMemoryBytes"] = peakMemoryBytes();
             out.summary["caseName"] = normalizedCase["name"];
+            if (!periodicity.is_null()) out.summary["periodicity"] = periodicity;
             if (!out.failureKind.empty()) out.summary["failure"] = {{"kind", out.failureKind}, {"message", out.message}, {"step", out.failedStep}};
             writeAtomically(outDir / "summary.json", out.summary.dump(2) + "\n");
             out.artifacts.push_back({"summary.json", "application/json", "summary"});
@@ -337,6 +373,7 @@ Outcome runCase(const json& normalizedCase, const fs::path& outDir, const Option
             }
             const coupling::StepRecord& r = sim->advance();
             records.push_back(r);
+            const bool periodic = c.numerics.untilPeriodic && periodicNow(c, records, sim->reference(), periodicity);
             const double loopElapsed = std::chrono::duration<double>(Clock::now() - loopStart).count();
             p.step = sim->step();
             p.fraction = static_cast<double>(p.step) / static_cast<double>(p.steps);
@@ -346,9 +383,10 @@ Outcome runCase(const json& normalizedCase, const fs::path& outDir, const Option
             p.warning = r.fsiWarning;
             p.warnings += r.fsiWarning.empty() ? 0 : 1;
             p.etaSeconds = loopElapsed / static_cast<double>(p.step) * static_cast<double>(p.steps - p.step);
-            if (snapshots.wants(p.step)) snapshots.write(*sim, progress, p);
+            if (snapshots.wants(p.step, periodic || p.step == p.steps)) snapshots.write(*sim, progress, p);
             p.stage = "time loop";
             if (progress) progress(p);
+            if (periodic) break;
         }
         complete = out.status == Outcome::Status::Completed;
     } catch (const NumericalError& e) {

@@ -224,3 +224,43 @@ TEST_F(RealSolver, CouplingAtItsCapWarnsOrFailsAsTheCaseSays) {
     EXPECT_EQ(f["failure"]["kind"], "coupling-diverged") << f.dump();
     EXPECT_NE(f["failure"]["message"].get<std::string>().find("did not converge"), std::string::npos) << f.dump();
 }
+
+// numerics.untilPeriodic: the smoke case's second and third cycles agree within 1 % (C_T 0.610
+// and 0.605, input power 1 267 and 1 260 W), so from two cycles on with at most five the run
+// stops after the third, with its snapshot at that last step (outputs.snapshotAtEnd); with at
+// most two it ends there, successful but not periodic (the first cycle is the start-up's).
+TEST_F(RealSolver, UntilPeriodicStopsAtTheFirstCycleThatRepeatsItsPredecessor) {
+    json c = json::parse(smoke_);
+    c["numerics"].erase("endTime");
+    c["numerics"]["cycles"] = 2;
+    c["numerics"]["untilPeriodic"] = {{"tolerance", 0.01}, {"maxCycles", 5}};
+    c["outputs"]["snapshotTimes"] = json::array();
+    c["outputs"]["images"] = json::array();
+    c["outputs"]["vtk"] = false;
+    c["outputs"]["snapshotAtEnd"] = true;
+    const std::string periodic = client_->postJson("/jobs", c.dump()).json()["jobID"];
+    c["numerics"]["untilPeriodic"]["maxCycles"] = 2;
+    const std::string bounded = client_->postJson("/jobs", c.dump()).json()["jobID"];
+
+    ASSERT_EQ(waitForFinal(*client_, periodic, 180s)["status"], "successful");
+    const auto res = client_->get("/jobs/" + periodic + "/results").json();
+    const auto& s = res["summary"];
+    EXPECT_EQ(s["complete"], true);
+    EXPECT_EQ(s["steps"], 120) << s.dump();
+    EXPECT_EQ(s["periodicity"]["reached"], true) << s["periodicity"].dump();
+    EXPECT_EQ(s["periodicity"]["cycles"], 3);
+    EXPECT_LE(s["periodicity"]["thrustChange"].get<double>(), 0.01);
+    EXPECT_LE(s["periodicity"]["powerChange"].get<double>(), 0.01);
+    EXPECT_NEAR(s["lastCycle"]["from"].get<double>(), 4.0, 1e-9);
+    std::vector<std::string> snapshots;
+    for (const auto& a : res["artifacts"])
+        if (a["role"] == "snapshot") snapshots.push_back(a["name"]);
+    EXPECT_EQ(snapshots, std::vector<std::string>{"snapshot-t6.000.mfsnap"});
+
+    ASSERT_EQ(waitForFinal(*client_, bounded, 180s)["status"], "successful");
+    const auto b = client_->get("/jobs/" + bounded + "/results").json()["summary"];
+    EXPECT_EQ(b["steps"], 80);
+    EXPECT_EQ(b["periodicity"]["reached"], false) << b["periodicity"].dump();
+    EXPECT_EQ(b["periodicity"]["cycles"], 2);
+    EXPECT_GT(b["periodicity"]["thrustChange"].get<double>(), 0.01);
+}

@@ -81,7 +81,14 @@ TEST(CaseParser, HeathcoteWingIsAHeavingPlate) {
     // SPEC §8.3: reduced frequency k = pi f c / U = 1.82 and Strouhal 2 f a / U = 0.20.
     EXPECT_NEAR(M_PI * c.motion.frequency * c.geometry.rootChord / c.flow.freeStream.x, 1.82, 0.005);
     EXPECT_NEAR(2.0 * c.motion.frequency * c.motion.heaveAmplitude / c.flow.freeStream.x, 0.20, 0.005);
-    EXPECT_EQ(c.stepCount(), 160);
+    // It runs until periodic (issue 5: "run until periodic"): at least 4 cycles, at most 16,
+    // 40 steps each.
+    ASSERT_TRUE(c.numerics.untilPeriodic.has_value());
+    EXPECT_DOUBLE_EQ(c.numerics.cycles.value_or(0.0), 4.0);
+    EXPECT_EQ(c.numerics.untilPeriodic->maxCycles, 16);
+    EXPECT_DOUBLE_EQ(c.numerics.untilPeriodic->tolerance, 0.01);
+    EXPECT_EQ(c.stepCount(), 16 * 40);
+    EXPECT_TRUE(c.outputs.snapshotAtEnd);
     // The multi-vector quasi-Newton: 2.8 coupling iterations a step against Aitken's 5.2.
     EXPECT_EQ(c.numerics.coupling.scheme, mantafsi::model::Coupling::Scheme::IqnImvj);
 }

@@ -180,3 +180,24 @@ TEST(CaseValidation, DefaultsAreFilledIntoTheNormalisedDocument) {
     EXPECT_DOUBLE_EQ(normalized["structure"]["materials"][0]["poissonRatio"].get<double>(), 0.3);
     EXPECT_FALSE(normalized["structure"].contains("plates") && !normalized["structure"]["plates"].empty());
 }
+
+// numerics.untilPeriodic: given as {} it takes its defaults, and the model's end time is the
+// maxCycles bound (the runner stops at the first periodic cycle before it).
+TEST(CaseValidation, UntilPeriodicTakesItsDefaultsAndBoundsTheRunByMaxCycles) {
+    json doc = smoke();
+    doc["numerics"].erase("endTime");
+    doc["numerics"]["cycles"] = 2;
+    doc["numerics"]["untilPeriodic"] = json::object();
+    json normalized;
+    const auto report = mantafsi::caseio::validateCase(doc, ValidationLimits{}, &normalized);
+    ASSERT_TRUE(report.valid()) << listErrors(report);
+    EXPECT_DOUBLE_EQ(normalized["numerics"]["untilPeriodic"]["tolerance"].get<double>(), 0.01);
+    EXPECT_EQ(normalized["numerics"]["untilPeriodic"]["maxCycles"], 20);
+    const auto c = mantafsi::caseio::toCaseModel(normalized);
+    ASSERT_TRUE(c.numerics.untilPeriodic.has_value());
+    EXPECT_DOUBLE_EQ(c.endTime(), 20 / c.motion.frequency);
+    json plain;
+    ASSERT_TRUE(mantafsi::caseio::validateCase(smoke(), ValidationLimits{}, &plain).valid());
+    EXPECT_FALSE(plain["numerics"].contains("untilPeriodic")) << "no default turns it on";
+    EXPECT_FALSE(mantafsi::caseio::toCaseModel(plain).numerics.untilPeriodic.has_value());
+}

@@ -11,7 +11,7 @@ using mantafsi::coupling::StepRecord;
 using mantafsi::coupling::summarize;
 
 namespace {
-// Steps of 0.025 s at 0.5 Hz (40 a cycle) with a constant thrust of 100 N and 50 W of input
+// Steps of 0.025 s at 0.5 Hz (80 a cycle) with a constant thrust of 100 N and 50 W of input
 // power; the last `blowUp` steps carry the forces of a diverging coupling.
 std::vector<StepRecord> steps(int count, int blowUp) {
     std::vector<StepRecord> s;
@@ -81,4 +81,26 @@ TEST(RunSummary, ListsEveryStepAcceptedWithAWarning) {
     EXPECT_NEAR(sum.fsiWarnings[0].time, 0.175, 1e-12);
     EXPECT_EQ(sum.fsiWarnings[0].message, "coupling did not converge in step 7");
     EXPECT_EQ(sum.fsiWarnings[1].step, 42);
+}
+
+TEST(Periodicity, ComparesTheLastTwoWholeCyclesThrustAndPower) {
+    // Thrust 100 N in the first two cycles (80 steps each), 110 N in the third; 50 W throughout.
+    auto s = steps(240, 0);
+    for (std::size_t k = 160; k < s.size(); ++k) s[k].force.x = -110.0;
+    EXPECT_FALSE(mantafsi::coupling::periodicity(s, reference(), 1).has_value()) << "needs two cycles";
+    EXPECT_FALSE(mantafsi::coupling::periodicity(steps(120, 0), reference(), 2).has_value()) << "cycle 2 unfinished";
+    const auto two = mantafsi::coupling::periodicity(s, reference(), 2);
+    ASSERT_TRUE(two.has_value());
+    EXPECT_NEAR(two->thrustChange, 0.0, 1e-12);
+    EXPECT_NEAR(two->powerChange, 0.0, 1e-12);
+    EXPECT_TRUE(two->reached(1e-6));
+    const auto three = mantafsi::coupling::periodicity(s, reference(), 3);
+    ASSERT_TRUE(three.has_value());
+    // The third cycle's trapezoid starts from the second's last sample (100 N): its mean thrust
+    // is 110 − 5 / 80 N, against the second's 100 N.
+    const double third = 110.0 - 5.0 / 80.0;
+    EXPECT_NEAR(three->thrustChange, (third - 100.0) / third, 1e-12);
+    EXPECT_NEAR(three->powerChange, 0.0, 1e-12);
+    EXPECT_FALSE(three->reached(0.05));
+    EXPECT_TRUE(three->reached(0.1));
 }

@@ -29,6 +29,7 @@ model::Case smokeCase(double endTime) {
 model::Case presetCase(const char* name, double endTime) {
     nlohmann::json doc = nlohmann::json::parse(caseio::findPreset(name)->text);
     doc["numerics"].erase("cycles");
+    doc["numerics"].erase("untilPeriodic");
     doc["numerics"]["endTime"] = endTime;
     doc["outputs"]["images"] = nlohmann::json::array();
     doc["outputs"]["snapshotTimes"] = nlohmann::json::array();

@@ -74,6 +74,20 @@ struct RunSummary {
     double remeshDroppedStrength = 0.0;  ///< Σ over those steps of |Σα| dropped, m³/s.
 };
 
+/// How far a run is from periodic after whole cycle `cycles`: the relative changes of the
+/// cycle-averaged C_T and mean input power from the cycle before (numerics.untilPeriodic).
+struct Periodicity {
+    int cycles = 0;             ///< The later of the two cycles compared (1-based).
+    double thrustChange = 0.0;  ///< |C_T,n − C_T,n−1| / |C_T,n|, –.
+    double powerChange = 0.0;   ///< |P̄_n − P̄_n−1| / |P̄_n|, –.
+    bool reached(double tolerance) const { return thrustChange <= tolerance && powerChange <= tolerance; }
+};
+
+/// The Periodicity of cycles `cycles` − 1 and `cycles` of a run from t = 0 (steps recorded at
+/// least to the end of cycle `cycles`); empty for fewer than two cycles. A cycle whose C_T or
+/// input power is zero never counts as periodic.
+std::optional<Periodicity> periodicity(const std::vector<StepRecord>& steps, const RunReference& ref, int cycles);
+
 /// Computes the summary of the steps recorded so far. `heavingRoot`: the reference for the
 /// tracked phases is the prescribed root heave (bodyZ) instead of the first tracked point.
 RunSummary summarize(const std::vector<StepRecord>& steps, const RunReference& ref, bool heavingRoot);

@@ -194,6 +194,13 @@ struct Numerics {
     Real timeStep = 0.02;               ///< Δt, s.
     std::optional<Real> endTime;        ///< s; either this or `cycles`.
     std::optional<Real> cycles;         ///< Number of flapping cycles, end time = cycles / f.
+    /// Run on, cycle by cycle, until two successive cycles' C_T and input power agree.
+    struct UntilPeriodic {
+        Real tolerance = 0.01;  ///< Largest relative change, –.
+        int maxCycles = 20;     ///< Cycles after which the run ends regardless.
+    };
+    /// When set, `cycles` is the least the run does and maxCycles / f its end time.
+    std::optional<UntilPeriodic> untilPeriodic;
     Particles particles;
     FastSummation fastSummation;
     Coupling coupling;
@@ -225,6 +232,7 @@ struct ImageRequest {
 struct Outputs {
     std::vector<TrackedPoint> trackedPoints;
     std::vector<Real> snapshotTimes;    ///< s.
+    bool snapshotAtEnd = false;         ///< Also a snapshot at the run's last step.
     std::vector<ImageRequest> images;
     bool vtk = true;                    ///< Write ParaView files at every snapshot.
     Real qGridSpacing = 0.0;            ///< m; 0 = chosen from the core size.

@@ -16,6 +16,7 @@
 #include "mantafsi/interface/BeamInterfacePoints.hpp"
 #include "mantafsi/interface/FixedPointCoupling.hpp"
 #include "mantafsi/interface/RbfMapping.hpp"
+#include "mantafsi/interface/SpreadPoints.hpp"
 #include "mantafsi/panel/PanelSolver.hpp"
 #include "mantafsi/snapshot/NarrowBandSampler.hpp"
 #include "mantafsi/vortex/Remesh.hpp"
@@ -240,6 +241,17 @@ struct CoupledSimulation::Impl {
             bo.includeNode = true;
             beamLayout = makeBeamInterfacePoints(frames, beamOf, bo);
             sources0 = beamLayout.points;
+        }
+        if (!plateNodes.empty()) {
+            // structure.interfacePoints caps a plate's points too: an evenly spread subset of its
+            // nodes (starting from its first node) when it has more nodes than that.
+            const long budget = std::max<long>(4, kase.structure.interfacePoints - static_cast<long>(bodyPoints0.size()) -
+                                                      static_cast<long>(beamLayout.points.size()));
+            std::vector<Vec3> at;
+            for (auto n : plateNodes) at.push_back(structure.system.motion(n).position);
+            std::vector<structure::NodeId> kept;
+            for (std::size_t k : spreadSubset(at, static_cast<std::size_t>(budget), at.front())) kept.push_back(plateNodes[k]);
+            plateNodes = std::move(kept);
         }
         for (auto n : plateNodes) sources0.push_back(structure.system.motion(n).position);
         dropBodyPointsNearSkeleton(sources0);

@@ -1,5 +1,5 @@
 mantafsi_test(interface_unit_tests
-    SOURCES RbfMappingTest.cpp BeamInterfacePointsTest.cpp FixedPointCouplingTest.cpp
+    SOURCES RbfMappingTest.cpp BeamInterfacePointsTest.cpp FixedPointCouplingTest.cpp SpreadPointsTest.cpp
     LIBS mantafsi_interface
     LABELS unit
     TIMEOUT 60)

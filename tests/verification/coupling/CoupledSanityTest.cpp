@@ -303,6 +303,35 @@ TEST(CoupledSimulation, StiffStructureMatchesThePrescribedRigidRun) {
     for (int q = 0; q < 3; ++q) EXPECT_LT(k4[q], k3[q] / 3.0) << "quantity " << q << " converges with the stiffness";
 }
 
+// structure.interfacePoints reaches a plate too: fewer points than the validation wing's 45
+// nodes take an evenly spread subset of them (SpreadSubset), more take every node; the coupling
+// still converges on 20 of them, with the tip's response within 2 % of all 45's.
+TEST(CoupledSimulation, PlateInterfacePointsFollowTheCasesCount) {
+    const auto tip = [](int points, int* used) {
+        model::Case c = presetCase("heathcote-wing", 12 * 0.014367816);
+        c.structure.interfacePoints = points;
+        coupling::CoupledSimulation sim(c);
+        *used = sim.reference().interfacePoints;
+        double peak = 0.0;
+        while (sim.step() < sim.stepCount()) {
+            const auto& r = sim.advance();
+            EXPECT_TRUE(r.fsiConverged) << points << " points, step " << r.step;
+            peak = std::max(peak, std::abs(r.trackedZ.back()));
+        }
+        return peak;
+    };
+    int all = 0, many = 0, few = 0;
+    const double reference = tip(45, &all);
+    tip(80, &many);
+    const double coarse = tip(20, &few);
+    EXPECT_EQ(all, 45);
+    EXPECT_EQ(many, 45) << "a plate has no more points than nodes";
+    EXPECT_EQ(few, 20);
+    std::printf("plate interface points 45 / 20: peak tip displacement %.5g / %.5g root chords\n",
+                reference, coarse);
+    EXPECT_NEAR(coarse / reference, 1.0, 0.02);
+}
+
 // Particles born closer than a few cores to the trailing edge misrepresent the shed vorticity's
 // pull on the body. The wing held rigid in heave at 0.5 Hz (k = 0.52, two cycles, Δt = 0.05 s):
 // with the automatic panel rows (4 cores, 10 rows here) the last cycle's C_T and η are the pure

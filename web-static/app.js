@@ -508,6 +508,24 @@ async function showResults(signal, id, box) {
     el('h2', { id: 'summary-title' }, `Summary${s.caseName ? ` · ${s.caseName}` : ''}`),
     el('dl', { class: 'kv' }, ...SUMMARY_ROWS.flatMap(([k, label, d]) => [
       el('dt', {}, label), el('dd', { 'data-key': k }, fmtNum(pick(k), d))])));
+  if (typeof s.tipRootAmplitudeRatio === 'number') {
+    summary.querySelector('dl.kv').append(
+      el('dt', {}, 'Tip/root amplitude ratio'), el('dd', { 'data-key': 'tipRootAmplitudeRatio' }, fmtNum(s.tipRootAmplitudeRatio, 3)),
+      el('dt', {}, 'Tip phase lag (°)'), el('dd', { 'data-key': 'tipPhaseLagDeg' }, fmtNum(s.tipPhaseLagDeg, 1)));
+  }
+  const per = s.periodicity;
+  if (per && typeof per === 'object') {
+    const pct = (v) => (typeof v === 'number' ? `${fmtNum(100 * v, 2)} %` : 'n/a');
+    summary.append(el('p', { id: 'periodicity', class: per.reached ? 'hint' : 'warning' }, per.reached
+      ? `Periodic after ${per.cycles} cycles: C_T changed ${pct(per.thrustChange)}, input power ${pct(per.powerChange)} from the cycle before (tolerance ${pct(per.tolerance)}).`
+      : `Not periodic after ${per.cycles} cycles (at most ${per.maxCycles}): C_T changed ${pct(per.thrustChange)}, input power ${pct(per.powerChange)} from the cycle before (tolerance ${pct(per.tolerance)}).`));
+  }
+  const warnings = Array.isArray(s.fsi?.warnings) ? s.fsi.warnings : [];
+  if (warnings.length) {
+    summary.append(el('details', { id: 'fsi-warnings', class: 'warning' },
+      el('summary', {}, `${warnings.length} ${warnings.length === 1 ? 'step' : 'steps'} accepted with the coupling unconverged`),
+      el('ul', {}, ...warnings.map((w) => el('li', {}, `step ${w.step} (t = ${fmtNum(w.time, 4)} s): ${w.message}`)))));
+  }
   const cyc = s.lastCycle || s.allCycles;
   if (cyc && typeof cyc === 'object') {
     summary.append(el('h3', {}, s.lastCycle ? 'Last cycle' : 'All cycles'),

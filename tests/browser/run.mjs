@@ -278,6 +278,27 @@ async function main() {
     await page.setViewportSize({ width: 1280, height: 900 });
   });
 
+  await test('the summary lists the steps accepted unconverged and says whether the run became periodic', async () => {
+    // A cap of 4 coupling iterations leaves every step of the smoke case unconverged (accepted
+    // with a warning); two cycles until periodic, at most two, end unperiodic (the start-up).
+    const { endTime, ...rest } = smoke.numerics;
+    const c = { ...smoke, name: 'capped smoke',
+      numerics: { ...rest, cycles: 2, untilPeriodic: { tolerance: 0.01, maxCycles: 2 }, coupling: { ...smoke.numerics.coupling, maxIterations: 4 } },
+      outputs: { ...smoke.outputs, snapshotTimes: [], images: [], vtk: false } };
+    const job = await apiCall(base, alice, '/jobs', { method: 'POST', body: JSON.stringify(c) });
+    assert(job.status === 201, `job not accepted: ${job.status} ${JSON.stringify(job.body)}`);
+    await page.goto(`${base}/#/job/${job.body.jobID}`);
+    await page.waitForSelector('#job-status [data-status="successful"]', { timeout: 60000 });
+    await page.waitForSelector('#fsi-warnings');
+    const steps = (await apiCall(base, alice, `/jobs/${job.body.jobID}/results`)).body.summary.fsi.unconvergedSteps;
+    const items = await page.locator('#fsi-warnings li').count();
+    assert(steps > 0 && items === steps, `${items} warnings listed, ${steps} unconverged steps`);
+    assert(/did not converge in step/.test(await page.locator('#fsi-warnings li').first().textContent()), 'no coupling message');
+    const per = await page.locator('#periodicity').textContent();
+    assert(/Not periodic after 2 cycles/.test(per), `periodicity line: ${per}`);
+    await shot(page, '06-job-warnings');
+  }, 70000);
+
   await test('cancel button dismisses an unfinished job', async () => {
     const long = { ...smoke, name: 'long smoke', numerics: { ...smoke.numerics, endTime: 30 } };
     const job = await apiCall(base, alice, '/jobs', { method: 'POST', body: JSON.stringify(long) });

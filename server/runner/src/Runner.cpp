@@ -260,10 +260,6 @@ private:
     bool pvdListed_ = false;
 };
 
-}  // namespace
-
-namespace {
-
 /// numerics.untilPeriodic after step records.back(): when that step ends a whole cycle past the
 /// case's `cycles` (and the second), compares it with the cycle before; records the comparison in
 /// `report` and says whether the run is periodic.

@@ -440,6 +440,7 @@ struct CoupledSimulation::Impl {
         ref.meanChord = surface.meanChord;
         ref.rootChord = kase.geometry.rootChord;
         ref.frequency = kase.motion.frequency;
+        ref.driven = kase.motion.kind != model::Motion::Kind::Static;
         for (const auto& tp : kase.outputs.trackedPoints) ref.trackedNames.push_back(tp.name);
         for (const auto& rib : structure.ribs) ref.ribNames.push_back("rib" + std::to_string(rib.beamId));
         ref.panels = static_cast<int>(kase.panelCount());

@@ -70,7 +70,7 @@ CycleAverages averages(const std::vector<StepRecord>& s, const RunReference& ref
     a.thrustCoefficient = -a.meanForce.x / (q * ref.meanChord * ref.span);
     a.meanInputPower = timeAverage(t, p, t0, t1);
     a.meanMotorPower = timeAverage(t, pm, t0, t1);
-    if (a.meanInputPower > 0.0) a.efficiency = -a.meanForce.x * ref.speed / a.meanInputPower;
+    if (ref.driven && a.meanInputPower > 0.0) a.efficiency = -a.meanForce.x * ref.speed / a.meanInputPower;
     return a;
 }
 

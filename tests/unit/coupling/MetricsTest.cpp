@@ -104,3 +104,13 @@ TEST(Periodicity, ComparesTheLastTwoWholeCyclesThrustAndPower) {
     EXPECT_FALSE(three->reached(0.05));
     EXPECT_TRUE(three->reached(0.1));
 }
+
+TEST(RunSummary, AStaticBodyHasNoEfficiency) {
+    auto ref = reference();
+    ref.driven = false;
+    const auto sum = summarize(steps(160, 0), ref, false);
+    ASSERT_TRUE(sum.lastCycle && sum.allCycles);
+    EXPECT_NEAR(sum.lastCycle->thrustCoefficient, 0.2, 1e-12) << "its forces are still averaged";
+    EXPECT_FALSE(sum.lastCycle->efficiency.has_value());
+    EXPECT_FALSE(sum.allCycles->efficiency.has_value());
+}

@@ -59,6 +59,9 @@ struct RunReference {
     double meanChord = 0.0;    ///< c̄ = planform area / S, m.
     double rootChord = 0.0;    ///< Root chord, m.
     double frequency = 0.0;    ///< Flapping / heave frequency, Hz.
+    /// The motion drives the body (flapping or heaving). A static body does no work on the water:
+    /// its input power is the round-off of the fins settling, and it has no efficiency.
+    bool driven = true;
     std::vector<std::string> trackedNames;  ///< Tracked point labels.
     std::vector<std::string> ribNames;      ///< "rib<beam id>" per rib.
     int panels = 0;            ///< Panels, both halves.

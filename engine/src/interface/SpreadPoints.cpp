@@ -25,19 +25,18 @@ std::vector<std::size_t> spreadSubset(std::span<const Vec3> points,
     while (out.size() < count) {
         out.push_back(next);
         taken[next] = 1;
+        // One pass: each untaken point's gap takes in the point just taken, and the farthest
+        // of them is the next.
+        const Vec3 newest = points[next];
         double farthest = -1.0;
         for (std::size_t i = 0; i < points.size(); ++i) {
             if (taken[i]) continue;
-            gap[i] = std::min(gap[i], norm2(points[i] - points[next]));
-        }
-        std::size_t pick = next;
-        for (std::size_t i = 0; i < points.size(); ++i) {
-            if (!taken[i] && gap[i] > farthest) {
+            gap[i] = std::min(gap[i], norm2(points[i] - newest));
+            if (gap[i] > farthest) {
                 farthest = gap[i];
-                pick = i;
+                next = i;
             }
         }
-        next = pick;
     }
     std::sort(out.begin(), out.end());
     return out;

@@ -294,6 +294,7 @@ def presets_section(rep, binary, work):
                 fmt(tracked(summary, "Tip").get("amplitude") or summary.get("tipRootAmplitudeRatio")),
                 fmt(summary.get("heaveAmplitude")) if name == "manta-free" else "—",
                 fmt(math.sqrt(sum(c * c for c in force))) if force else "—",
+                fmt((summary.get("cavitation") or {}).get("lastCycleThrustShare")),
                 f"{fmt(fsi.get('iterationsMean'), 2)} ({fsi.get('unconvergedSteps', '—')})",
                 duration(took),
             )
@@ -304,11 +305,13 @@ def presets_section(rep, binary, work):
         f"ParaView files included); this part took {duration(took_all)}. C_T and η over the last "
         "complete cycle; the tip column is the manta tip's heave amplitude in root chords, or "
         "the heaving wing's tip/root amplitude ratio; the force is the magnitude of the mean "
-        "force over the last cycle (the static case: over its whole run, start-up included).",
+        "force over the last cycle (the static case: over its whole run, start-up included); "
+        "'thrust below p_v' is the share of the last cycle's thrust carried by panels whose "
+        "potential-flow pressure is below the water's vapour pressure (summary.json cavitation).",
         "",
     )
     rep.table(
-        ["preset", "status", "steps", "C_T", "η", "tip", "heave [m]", "mean force [N]", "coupling it./step (at cap)", "wall time"],
+        ["preset", "status", "steps", "C_T", "η", "tip", "heave [m]", "mean force [N]", "thrust below p_v", "coupling it./step (at cap)", "wall time"],
         rows,
     )
     # Time histories of the flapping cases.
@@ -431,7 +434,8 @@ def studies_section(rep, binary, work, parallel):
     rep.add(
         "The studies of `schema/studies/` with `mantafsi sweep --file schema/studies/NAME.json "
         f"--out DIR --parallel {parallel}`; this part took {duration(took_all)}. C_T and η over "
-        "the last complete cycle.",
+        "the last complete cycle; 'thrust below p_v' as for the presets; in brackets the steps "
+        "accepted at the coupling's iteration cap.",
         "",
     )
     for name in STUDIES:
@@ -444,14 +448,15 @@ def studies_section(rep, binary, work, parallel):
         # The heaving wing's response (tip/root amplitude and lag) is in each case's summary.
         wing = any(r["summary"].get("tipRootAmplitudeRatio") is not None for r in rows)
         rep.table(
-            varied + ["status", "C_T", "η", "heave [m]", "mean force [N]", "coupling it./step"]
+            varied + ["status", "C_T", "η", "heave [m]", "mean force [N]", "thrust below p_v", "coupling it./step (at cap)"]
             + (["tip/root", "tip lag [deg]"] if wing else []) + ["failure"],
             [
                 [r[k] for k in varied]
                 + [r["status"]]
-                + ([fmt(num(r, "CT")), fmt(num(r, "efficiency")), fmt(num(r, "heave_amplitude_m")), fmt(num(r, "mean_force_N"))]
-                   if completed(r) else ["—"] * 4)
-                + [fmt(num(r, "fsi_iterations_mean"), 2)]
+                + ([fmt(num(r, "CT")), fmt(num(r, "efficiency")), fmt(num(r, "heave_amplitude_m")), fmt(num(r, "mean_force_N")),
+                    fmt((r["summary"].get("cavitation") or {}).get("lastCycleThrustShare"))]
+                   if completed(r) else ["—"] * 5)
+                + [f"{fmt(num(r, 'fsi_iterations_mean'), 2)} ({r.get('fsi_unconverged_steps', '—')})"]
                 + ([fmt(r["summary"].get("tipRootAmplitudeRatio")), fmt(r["summary"].get("tipPhaseLagDeg"))] if wing else [])
                 + [r.get("failure") or ""]
                 for r in rows

@@ -549,6 +549,9 @@ const SUMMARY_ROWS = [
   ['fsi.iterationsMean', 'FSI iterations per step (mean)', 3],
   ['fsi.iterationsMax', 'FSI iterations per step (max)', 0],
   ['fsi.unconvergedSteps', 'Unconverged steps', 0],
+  ['cavitation.stepsBelowVapour', 'Steps with suction below the vapour pressure', 0],
+  ['cavitation.lastCycleThrustShare', 'Share of thrust from those panels (last cycle)', 3],
+  ['cavitation.lowestAbsolutePressure', 'Lowest absolute pressure (Pa)', 0],
   ['wallTime.total', 'Wall time (s)', 3],
   ['particlesAtEnd', 'Wake particles at the end', 0],
 ];

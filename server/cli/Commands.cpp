@@ -290,6 +290,25 @@ void writeOutcomeFile(const std::string& path, const runner::Outcome& o) {
     }
 }
 
+/// A run whose potential flow asked for more suction than water gives: say how much of its
+/// thrust rests on that (summary.json cavitation).
+void warnIfBelowVapourPressure(const nlohmann::json& s) {
+    if (!s.contains("cavitation")) return;
+    const auto& c = s["cavitation"];
+    const long below = c.value("stepsBelowVapour", 0L);
+    if (below <= 0) return;
+    std::cerr << "mantafsi: warning: on " << below << " of " << s.value("steps", 0L)
+              << " steps potential flow put a panel's pressure below the water's vapour pressure ("
+              << c.value("vapourPressure", 0.0) << " Pa; lowest " << c.value("lowestAbsolutePressure", 0.0)
+              << " Pa absolute at t = " << c["lowestAt"].value("time", 0.0) << " s)";
+    if (c.contains("lastCycleThrustShare") && c["lastCycleThrustShare"].is_number())
+        std::cerr << "; those panels carry " << 100.0 * c["lastCycleThrustShare"].get<double>()
+                  << " % of the last cycle's thrust";
+    std::cerr << (c.value("floored", false) ? " (held at the vapour pressure: flow.floorAtVapourPressure)"
+                                            : "; real water cavitates or separates there (docs/physics.md, Known limits)")
+              << '\n';
+}
+
 int commandRun(const std::string& caseArg, const std::string& outDir, int threads, bool quiet,
                const std::string& progressFile, const std::string& outcomeFile) {
     nlohmann::json normalized;
@@ -327,6 +346,7 @@ int commandRun(const std::string& caseArg, const std::string& outDir, int thread
                               << " cycles (numerics.untilPeriodic.maxCycles); summary.json periodicity has the last changes\n";
                 }
             }
+            warnIfBelowVapourPressure(s);
             if (s.contains("steadiness")) {
                 const auto& st = s["steadiness"];
                 if (st.value("reached", false)) {

@@ -175,6 +175,8 @@ struct CoupledSimulation::Impl {
         po.density = c.flow.density;
         po.timeDerivativeOrder = c.numerics.pressureTimeDerivativeOrder;
         po.wakeDirection = normalized(c.flow.freeStream);
+        po.vapourGaugePressure = c.flow.vapourPressure - c.flow.ambientPressure;
+        po.floorAtVapourPressure = c.flow.floorAtVapourPressure;
         // The panel wake's edges act on the particles, which are Gaussian blobs of core ε: the
         // same smoothing length on the doublet edges keeps a particle passing close to an edge
         // from being flung away by the edge's 1/r singularity.
@@ -432,6 +434,9 @@ struct CoupledSimulation::Impl {
     void buildReference() {
         ref.speed = norm(kase.flow.freeStream);
         ref.density = kase.flow.density;
+        ref.ambientPressure = kase.flow.ambientPressure;
+        ref.vapourPressure = kase.flow.vapourPressure;
+        ref.floorAtVapourPressure = kase.flow.floorAtVapourPressure;
         ref.span = surface.span;
         ref.meanChord = surface.meanChord;
         ref.rootChord = kase.geometry.rootChord;
@@ -904,6 +909,9 @@ struct CoupledSimulation::Impl {
         rec.inputPower = (mirrored ? 2.0 : 1.0) * power;
         const double q = 0.5 * ref.density * ref.speed * ref.speed;
         rec.thrustCoefficient = -rec.force.x / (q * ref.meanChord * ref.span);
+        rec.minimumPressure = r.minimumPressure;
+        rec.panelsBelowVapour = (mirrored ? 2 : 1) * r.panelsBelowVapour;
+        rec.forceBelowVapour = r.forceBelowVapourWithImage;
     }
 
     snapshot::Snapshot makeSnapshot(bool sampleQ, double qSpacing) const {

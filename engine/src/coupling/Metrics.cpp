@@ -54,7 +54,7 @@ double wrapDeg(double rad) {
 }
 
 CycleAverages averages(const std::vector<StepRecord>& s, const RunReference& ref, double t0, double t1, int cycles) {
-    std::vector<double> t, fx, fy, fz, p, pm;
+    std::vector<double> t, fx, fy, fz, p, pm, vx, vy, vz;
     for (const auto& r : s) {
         t.push_back(r.time);
         fx.push_back(r.force.x);
@@ -62,6 +62,9 @@ CycleAverages averages(const std::vector<StepRecord>& s, const RunReference& ref
         fz.push_back(r.force.z);
         p.push_back(r.inputPower);
         pm.push_back(r.motorPower);
+        vx.push_back(r.forceBelowVapour.x);
+        vy.push_back(r.forceBelowVapour.y);
+        vz.push_back(r.forceBelowVapour.z);
     }
     CycleAverages a;
     a.t0 = t0;
@@ -70,6 +73,7 @@ CycleAverages averages(const std::vector<StepRecord>& s, const RunReference& ref
     a.meanForce = {timeAverage(t, fx, t0, t1), timeAverage(t, fy, t0, t1), timeAverage(t, fz, t0, t1)};
     const double q = 0.5 * ref.density * ref.speed * ref.speed;
     a.thrustCoefficient = -a.meanForce.x / (q * ref.meanChord * ref.span);
+    a.meanForceBelowVapour = {timeAverage(t, vx, t0, t1), timeAverage(t, vy, t0, t1), timeAverage(t, vz, t0, t1)};
     a.meanInputPower = timeAverage(t, p, t0, t1);
     a.meanMotorPower = timeAverage(t, pm, t0, t1);
     if (ref.driven && a.meanInputPower > 0.0) a.efficiency = -a.meanForce.x * ref.speed / a.meanInputPower;
@@ -164,6 +168,12 @@ RunSummary summarize(const std::vector<StepRecord>& s, const RunReference& ref, 
         if (!r.fsiWarning.empty()) out.fsiWarnings.push_back({r.step, r.time, r.fsiWarning});
         out.remeshes += r.particlesRemeshed > 0 ? 1 : 0;
         out.remeshDroppedStrength += r.remeshDroppedStrength;
+        if (out.lowestPressureStep == 0 || r.minimumPressure < out.lowestPressure) {
+            out.lowestPressure = r.minimumPressure;
+            out.lowestPressureStep = r.step;
+            out.lowestPressureTime = r.time;
+        }
+        out.stepsBelowVapour += r.panelsBelowVapour > 0 ? 1 : 0;
         out.wall.panels += r.wall.panels;
         out.wall.particles += r.wall.particles;
         out.wall.structure += r.wall.structure;

@@ -442,13 +442,25 @@ StepResult PanelSolver::solve(const StepInput& input) {
             input.freeStream + spanAt(input.externalVelocity, i) - spanAt(input.panelVelocity, i);
         const Vec3 qt = vref - nrm * dot(vref, nrm) + grad[i];
         out.surfaceVelocity[i] = qt;
-        const Real dp = 0.5 * rho * (norm2(vref) - norm2(qt)) - rho * out.dmudt[i];
+        const Real potential = 0.5 * rho * (norm2(vref) - norm2(qt)) - rho * out.dmudt[i];
+        const bool boils = potential < opt_.vapourGaugePressure;
+        const Real dp = boils && opt_.floorAtVapourPressure ? opt_.vapourGaugePressure : potential;
+        if (out.minimumPressurePanel < 0 || potential < out.minimumPressure) {
+            out.minimumPressure = potential;
+            out.minimumPressurePanel = static_cast<int>(i);
+        }
         out.pressure[i] = dp;
         out.cp[i] = qinf > 0.0 ? dp / qinf : 0.0;
         out.panelForce[i] = nrm * (-dp * shapes_[i].area);
         out.force += out.panelForce[i];
+        if (boils) {
+            ++out.panelsBelowVapour;
+            out.forceBelowVapourWithImage += out.panelForce[i];
+        }
     }
-    out.forceWithImage = symmetric_ ? Vec3{2.0 * out.force.x, 0.0, 2.0 * out.force.z} : out.force;
+    const auto withImage = [this](const Vec3& f) { return symmetric_ ? Vec3{2.0 * f.x, 0.0, 2.0 * f.z} : f; };
+    out.forceWithImage = withImage(out.force);
+    out.forceBelowVapourWithImage = withImage(out.forceBelowVapourWithImage);
     out.totalSeconds = secondsSince(tStart);
     return out;
 }

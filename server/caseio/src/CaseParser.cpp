@@ -278,7 +278,13 @@ model::Case toCaseModel(const json& d) {
     c.geometry = detail::geometryModel(d["geometry"]);
     c.structure = structure(d["structure"]);
     c.motion = motion(d["motion"]);
-    c.flow = {vec3(d["flow"]["freeStream"]), d["flow"]["density"], d["flow"]["kinematicViscosity"]};
+    const json& flow = d["flow"];
+    c.flow.freeStream = vec3(flow["freeStream"]);
+    c.flow.density = flow["density"];
+    c.flow.kinematicViscosity = flow["kinematicViscosity"];
+    c.flow.ambientPressure = flow["ambientPressure"];
+    c.flow.vapourPressure = flow["vapourPressure"];
+    c.flow.floorAtVapourPressure = flow["floorAtVapourPressure"];
     c.numerics = numerics(d["numerics"]);
     c.outputs = outputs(d["outputs"]);
     return c;

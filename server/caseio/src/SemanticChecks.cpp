@@ -352,6 +352,13 @@ private:
         if (norm3(doc_["flow"]["freeStream"]) <= 0.0) {
             fail("/flow/freeStream", "found the zero vector; thrust and efficiency need a free-stream speed > 0 m/s");
         }
+        const double ambient = doc_["flow"]["ambientPressure"];
+        const double vapour = doc_["flow"]["vapourPressure"];
+        if (vapour >= ambient) {
+            fail("/flow/vapourPressure", "found ", vapour, " Pa, not below /flow/ambientPressure ", ambient,
+                 " Pa; water at its vapour pressure or above boils before any flow (water's is 2339 Pa at 20 degC, "
+                 "one atmosphere 101325 Pa)");
+        }
     }
 
     void checkNumerics() {

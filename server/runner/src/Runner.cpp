@@ -71,7 +71,7 @@ json vec(const Vec3& v) { return json::array({v.x, v.y, v.z}); }
 json averagesJson(const coupling::CycleAverages& a) {
     json j = {{"from", a.t0}, {"to", a.t1}, {"cycles", a.cycles}, {"meanForce", vec(a.meanForce)},
               {"thrustCoefficient", a.thrustCoefficient}, {"meanInputPower", a.meanInputPower},
-              {"meanMotorPower", a.meanMotorPower}};
+              {"meanMotorPower", a.meanMotorPower}, {"meanForceBelowVapour", vec(a.meanForceBelowVapour)}};
     j["efficiency"] = a.efficiency ? json(*a.efficiency) : json(nullptr);
     return j;
 }
@@ -106,6 +106,17 @@ json summaryJson(const coupling::RunSummary& s, const coupling::RunReference& re
                      {"mapping", s.wall.mapping}, {"total", s.wall.total}};
     j["particlesAtEnd"] = s.particlesAtEnd;
     j["remesh"] = {{"steps", s.remeshes}, {"droppedStrength", s.remeshDroppedStrength}};
+    // Where potential flow asks more suction of the water than it can give: the share of the
+    // last cycle's thrust that comes from panels below the vapour pressure.
+    json cav = {{"ambientPressure", ref.ambientPressure}, {"vapourPressure", ref.vapourPressure},
+                {"floored", ref.floorAtVapourPressure}, {"lowestPressure", s.lowestPressure},
+                {"lowestAbsolutePressure", ref.ambientPressure + s.lowestPressure},
+                {"lowestAt", {{"step", s.lowestPressureStep}, {"time", s.lowestPressureTime}}},
+                {"stepsBelowVapour", s.stepsBelowVapour}};
+    const bool thrust = s.lastCycle && s.lastCycle->meanForce.x < 0.0;
+    const double belowX = thrust ? s.lastCycle->meanForceBelowVapour.x : 0.0;
+    cav["lastCycleThrustShare"] = thrust ? json(belowX == 0.0 ? 0.0 : belowX / s.lastCycle->meanForce.x) : json(nullptr);
+    j["cavitation"] = std::move(cav);
     return j;
 }
 
@@ -118,7 +129,7 @@ std::string timeseriesCsv(const std::vector<coupling::StepRecord>& steps, const 
     for (const auto& n : ref.ribNames) os << ",pitch_" << n << "_rad";
     os << ",fsi_iterations,fsi_residual_m,fsi_relative_residual,omega,fsi_converged,"
           "newton_iterations,mapping_error,particles,particle_substeps,particle_max_gradient_per_s,particles_remeshed,"
-          "wall_panels_s,wall_particles_s,wall_structure_s,wall_mapping_s,wall_total_s\n";
+          "p_min_Pa,panels_below_vapour,Fx_below_vapour_N,wall_panels_s,wall_particles_s,wall_structure_s,wall_mapping_s,wall_total_s\n";
     for (const auto& r : steps) {
         os << r.step << ',' << r.time << ',' << r.force.x << ',' << r.force.y << ',' << r.force.z << ',' << r.moment.x << ','
            << r.moment.y << ',' << r.moment.z << ',' << r.thrustCoefficient << ',' << r.inputPower << ',' << r.motorAngle << ','
@@ -127,7 +138,8 @@ std::string timeseriesCsv(const std::vector<coupling::StepRecord>& steps, const 
         for (double v : r.ribPitch) os << ',' << v;
         os << ',' << r.fsiIterations << ',' << r.fsiResidual << ',' << r.fsiRelativeResidual << ','
            << r.omega << ',' << (r.fsiConverged ? 1 : 0) << ',' << r.newtonIterations << ',' << r.mappingError << ','
-           << r.particles << ',' << r.particleSubsteps << ',' << r.particleMaxGradient << ',' << r.particlesRemeshed << ',' << r.wall.panels << ','
+           << r.particles << ',' << r.particleSubsteps << ',' << r.particleMaxGradient << ',' << r.particlesRemeshed << ','
+           << r.minimumPressure << ',' << r.panelsBelowVapour << ',' << r.forceBelowVapour.x << ',' << r.wall.panels << ','
            << r.wall.particles << ',' << r.wall.structure << ',' << r.wall.mapping << ','
            << r.wall.total << '\n';
     }
@@ -166,6 +178,9 @@ json timeseriesJson(const std::vector<coupling::StepRecord>& steps, const coupli
     column("particleSubsteps", [](const auto& r) { return r.particleSubsteps; });
     column("particleMaxGradient", [](const auto& r) { return r.particleMaxGradient; });
     column("particlesRemeshed", [](const auto& r) { return r.particlesRemeshed; });
+    column("minimumPressure", [](const auto& r) { return r.minimumPressure; });
+    column("panelsBelowVapour", [](const auto& r) { return r.panelsBelowVapour; });
+    column("FxBelowVapour", [](const auto& r) { return r.forceBelowVapour.x; });
     column("wallPanels", [](const auto& r) { return r.wall.panels; });
     column("wallParticles", [](const auto& r) { return r.wall.particles; });
     column("wallStructure", [](const auto& r) { return r.wall.structure; });
@@ -186,7 +201,7 @@ json timeseriesJson(const std::vector<coupling::StepRecord>& steps, const coupli
     j["units"] = {{"t", "s"}, {"Fx", "N"}, {"Fy", "N"}, {"Fz", "N"}, {"Mx", "N m"}, {"My", "N m"}, {"Mz", "N m"},
                   {"CT", "1"}, {"Pin", "W"}, {"motorAngle", "rad"}, {"motorTorque", "N m"}, {"motorPower", "W"},
                   {"bodyZ", "m"}, {"tracked", "root chords"}, {"ribPitch", "rad"}, {"fsiResidual", "m"},
-                  {"fsiRelativeResidual", "1"}, {"mappingError", "1"}, {"particleMaxGradient", "1/s"}, {"wallPanels", "s"}, {"wallParticles", "s"}, {"wallStructure", "s"},
+                  {"fsiRelativeResidual", "1"}, {"mappingError", "1"}, {"particleMaxGradient", "1/s"}, {"minimumPressure", "Pa"}, {"FxBelowVapour", "N"}, {"wallPanels", "s"}, {"wallParticles", "s"}, {"wallStructure", "s"},
                   {"wallMapping", "s"}, {"wallTotal", "s"}};
     return j;
 }

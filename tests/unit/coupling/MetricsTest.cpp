@@ -83,6 +83,30 @@ TEST(RunSummary, ListsEveryStepAcceptedWithAWarning) {
     EXPECT_EQ(sum.fsiWarnings[1].step, 42);
 }
 
+TEST(RunSummary, ReportsTheLowestPressureAndTheThrustOfPanelsBelowTheVapourPressure) {
+    // Second cycle: steps 81–120 each have two panels below the vapour pressure carrying 30 N of
+    // the 100 N thrust, the rest none; the lowest pressure is −2e6 Pa in step 95.
+    auto s = steps(160, 0);
+    for (auto& r : s) r.minimumPressure = -1e3;
+    for (std::size_t k = 80; k < 120; ++k) {
+        s[k].panelsBelowVapour = 2;
+        s[k].forceBelowVapour = {-30.0, 0.0, 5.0};
+        s[k].minimumPressure = -1.5e5;
+    }
+    s[94].minimumPressure = -2e6;
+    const auto sum = summarize(s, reference(), false);
+    EXPECT_EQ(sum.stepsBelowVapour, 40);
+    EXPECT_EQ(sum.lowestPressure, -2e6);
+    EXPECT_EQ(sum.lowestPressureStep, 95);
+    EXPECT_NEAR(sum.lowestPressureTime, 2.375, 1e-12);
+    ASSERT_TRUE(sum.lastCycle.has_value());
+    // Trapezoids over [2, 4]: the 40 loaded samples from t = 2.025 to 3.0 and the ramps at either
+    // end (from 0 at t = 2.0, to 0 at t = 3.025) make 40 intervals of the full load.
+    EXPECT_NEAR(sum.lastCycle->meanForceBelowVapour.x, -30.0 * 40.0 / 80.0, 1e-9);
+    EXPECT_NEAR(sum.lastCycle->meanForceBelowVapour.z, 5.0 * 40.0 / 80.0, 1e-9);
+    EXPECT_NEAR(sum.lastCycle->meanForceBelowVapour.x / sum.lastCycle->meanForce.x, 0.15, 1e-9);
+}
+
 TEST(Periodicity, ComparesTheLastTwoWholeCyclesThrustAndPower) {
     // Thrust 100 N in the first two cycles (80 steps each), 110 N in the third; 50 W throughout.
     auto s = steps(240, 0);

@@ -55,6 +55,12 @@ struct StepRecord {
     long particlesRemoved = 0;     ///< Removed by box or strength floor in this step.
     long particlesRemeshed = 0;    ///< Particles redistributed onto the lattice in this step.
     double remeshDroppedStrength = 0;  ///< |Σα| of the lattice particles dropped, m³/s.
+    /// Lowest gauge pressure p − p∞ that potential flow gives on a panel (before any floor), Pa.
+    double minimumPressure = 0.0;
+    /// Panels (both halves) where potential flow puts the pressure below the vapour pressure,
+    /// and the fluid force on them (as applied: floored when the case floors it), N.
+    int panelsBelowVapour = 0;
+    Vec3 forceBelowVapour;
     StageTimes wall;               ///< Wall time per stage.
 };
 
@@ -62,6 +68,9 @@ struct StepRecord {
 struct RunReference {
     double speed = 0.0;        ///< U = |V∞|, m/s.
     double density = 0.0;      ///< ρ, kg/m³.
+    double ambientPressure = 0.0;  ///< p∞, absolute, Pa.
+    double vapourPressure = 0.0;   ///< p_v, Pa.
+    bool floorAtVapourPressure = false;  ///< The pressure is held at p_v where it would fall below.
     double span = 0.0;         ///< S, tip to tip, m.
     double meanChord = 0.0;    ///< c̄ = planform area / S, m.
     double rootChord = 0.0;    ///< Root chord, m.

@@ -32,6 +32,9 @@ struct CycleAverages {
     double meanInputPower = 0.0;   ///< P̄_in, W.
     double meanMotorPower = 0.0;   ///< Mean power of the motors, W.
     std::optional<double> efficiency;  ///< η = −F̄_x U / P̄_in, when P̄_in > 0.
+    /// Part of F̄ carried by panels where potential flow puts the pressure below the vapour
+    /// pressure (StepRecord::forceBelowVapour), N.
+    Vec3 meanForceBelowVapour;
 };
 
 /// A tracked quantity's harmonic, with its phase relative to a reference signal.
@@ -73,6 +76,11 @@ struct RunSummary {
     long particlesAtEnd = 0;
     long remeshes = 0;                   ///< Steps that redistributed particles onto the lattice.
     double remeshDroppedStrength = 0.0;  ///< Σ over those steps of |Σα| dropped, m³/s.
+    /// Lowest StepRecord::minimumPressure of the run (gauge, Pa) and the step that had it.
+    double lowestPressure = 0.0;
+    long lowestPressureStep = 0;
+    double lowestPressureTime = 0.0;
+    long stepsBelowVapour = 0;           ///< Steps with a panel below the vapour pressure.
 };
 
 /// How far a run is from periodic after whole cycle `cycles`: the relative changes of the

@@ -196,6 +196,10 @@ struct Flow {
     Vec3 freeStream{1.0, 0.0, 0.0};     ///< U∞, m/s.
     Real density = 1000.0;              ///< ρ, kg/m³.
     Real kinematicViscosity = 1.0e-6;   ///< ν, m²/s.
+    Real ambientPressure = 101325.0;    ///< p∞, absolute static pressure far from the robot, Pa.
+    Real vapourPressure = 2339.0;       ///< p_v, the water's vapour pressure, Pa.
+    /// Hold the pressure at p_v where potential flow puts it lower (else only reported).
+    bool floorAtVapourPressure = false;
 };
 
 /// Vortex-particle wake parameters.

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <array>
 #include <functional>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -43,6 +44,13 @@ struct PanelOptions {
     Real rigidTolerance = 1e-9;        ///< Rigid-motion test: max fit residual / body size (–).
     TrailingEdgeSource trailingEdge = TrailingEdgeSource::FromMesh;  ///< Kutta edge source.
     Real maxWedgeAngle = 1.0471975511965976;  ///< Detect mode: sharp if wedge < this, rad (60°).
+    /// Gauge pressure p_v − p∞ at which the water boils (vapour pressure less the ambient), Pa.
+    /// Potential flow knows no such bound; panels whose pressure falls below it are counted in
+    /// StepResult (the model is then outside what water can do there). −∞: nothing counted.
+    Real vapourGaugePressure = -std::numeric_limits<Real>::infinity();
+    /// Hold the pressure at vapourGaugePressure where potential flow puts it lower (a cavity at
+    /// the vapour pressure whose own displacement of the flow is left out).
+    bool floorAtVapourPressure = false;
 };
 
 /// Input of one panel solve. Spans may be empty (meaning zero) or hold one entry per panel.
@@ -71,6 +79,13 @@ struct StepResult {
     std::vector<Real> kuttaMu;  ///< Kutta row strength μ_upper − μ_lower per TE segment, m²/s.
     Vec3 force{};               ///< Σ panelForce over the modelled panels, N, inertial.
     Vec3 forceWithImage{};     ///< Force on the whole symmetric body (= force if not symmetric), N.
+    /// Lowest gauge pressure the potential flow gives (before any floor), Pa, and its panel.
+    Real minimumPressure = 0.0;
+    int minimumPressurePanel = -1;
+    /// Panels whose potential-flow pressure is below PanelOptions::vapourGaugePressure
+    /// (modelled half), and the force on them (both halves, after any floor), N, inertial.
+    int panelsBelowVapour = 0;
+    Vec3 forceBelowVapourWithImage{};
     bool reassembled = false;  ///< The influence matrices were rebuilt (body deformed).
     bool refactored = false;   ///< A new LU factorisation was computed in this solve.
     int gmresIterations = 0;   ///< GMRES iterations (0 for a direct LU solve).

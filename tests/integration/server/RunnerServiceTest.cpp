@@ -226,6 +226,55 @@ TEST_F(RealSolver, CouplingAtItsCapWarnsOrFailsAsTheCaseSays) {
     EXPECT_NE(f["failure"]["message"].get<std::string>().find("did not converge"), std::string::npos) << f.dump();
 }
 
+// summary.json cavitation against the per-step columns it is made of: with the ambient pressure
+// only 100 Pa above the vapour pressure (any suction past 100 Pa counts), the lowest pressure
+// and its step are those of timeseries.json's minimumPressure, and the steps below are the steps
+// with a panel counted; with the default one atmosphere the smoke fin stays above p_v.
+TEST_F(RealSolver, SummaryReportsTheStepsWhosePressureFellBelowTheVapourPressure) {
+    json c = json::parse(smoke_);
+    c["outputs"]["snapshotTimes"] = json::array();
+    c["outputs"]["images"] = json::array();
+    c["outputs"]["vtk"] = false;
+    const std::string plain = client_->postJson("/jobs", c.dump()).json()["jobID"];
+    c["flow"]["vapourPressure"] = 2339.0;
+    c["flow"]["ambientPressure"] = 2439.0;
+    const std::string shallow = client_->postJson("/jobs", c.dump()).json()["jobID"];
+
+    ASSERT_EQ(waitForFinal(*client_, shallow, 120s)["status"], "successful");
+    const auto res = client_->get("/jobs/" + shallow + "/results").json();
+    const auto& cav = res["summary"]["value"]["cavitation"];
+    ASSERT_TRUE(cav.is_object()) << res["summary"].dump();
+    EXPECT_EQ(cav["ambientPressure"], 2439.0);
+    EXPECT_EQ(cav["floored"], false);
+    json ts;
+    for (const auto& a : res["artifacts"])
+        if (a["name"] == "timeseries.json") ts = json::parse(client_->get(a["href"]).body);
+    ASSERT_TRUE(ts.contains("minimumPressure")) << "no timeseries.json with minimumPressure";
+    const auto& pmin = ts["minimumPressure"];
+    const auto& below = ts["panelsBelowVapour"];
+    ASSERT_EQ(pmin.size(), ts["t"].size());
+    std::size_t lowest = 0;
+    long steps = 0;
+    for (std::size_t k = 0; k < pmin.size(); ++k) {
+        if (pmin[k].get<double>() < pmin[lowest].get<double>()) lowest = k;
+        steps += below[k].get<int>() > 0 ? 1 : 0;
+        EXPECT_EQ(below[k].get<int>() > 0, pmin[k].get<double>() < -100.0) << "step " << k + 1;
+    }
+    EXPECT_GT(steps, 0) << "the smoke fin's suction never passed 100 Pa";
+    EXPECT_EQ(cav["stepsBelowVapour"].get<long>(), steps);
+    EXPECT_EQ(cav["lowestPressure"].get<double>(), pmin[lowest].get<double>());
+    EXPECT_EQ(cav["lowestAt"]["step"].get<long>(), static_cast<long>(lowest) + 1);
+    EXPECT_NEAR(cav["lowestAbsolutePressure"].get<double>(), 2439.0 + pmin[lowest].get<double>(), 1e-9);
+    EXPECT_TRUE(cav["lastCycleThrustShare"].is_null()) << "the smoke run has no whole cycle";
+
+    ASSERT_EQ(waitForFinal(*client_, plain, 120s)["status"], "successful");
+    const auto p = client_->get("/jobs/" + plain + "/results").json()["summary"]["value"]["cavitation"];
+    EXPECT_EQ(p["ambientPressure"], 101325.0);
+    EXPECT_EQ(p["vapourPressure"], 2339.0);
+    EXPECT_EQ(p["stepsBelowVapour"], 0);
+    EXPECT_GT(p["lowestAbsolutePressure"].get<double>(), 2339.0);
+}
+
 // numerics.untilPeriodic: the smoke case's second and third cycles agree within 1 % (C_T 0.610
 // and 0.605, input power 1 267 and 1 260 W), so from two cycles on with at most five the run
 // stops after the third, with its snapshot at that last step (outputs.snapshotAtEnd); with at

@@ -108,10 +108,12 @@ json summaryJson(const coupling::RunSummary& s, const coupling::RunReference& re
     j["remesh"] = {{"steps", s.remeshes}, {"droppedStrength", s.remeshDroppedStrength}};
     // Where potential flow asks more suction of the water than it can give: the share of the
     // last cycle's thrust that comes from panels below the vapour pressure.
+    const bool anyStep = s.lowestPressureStep > 0;
     json cav = {{"ambientPressure", ref.ambientPressure}, {"vapourPressure", ref.vapourPressure},
-                {"floored", ref.floorAtVapourPressure}, {"lowestPressure", s.lowestPressure},
-                {"lowestAbsolutePressure", ref.ambientPressure + s.lowestPressure},
-                {"lowestAt", {{"step", s.lowestPressureStep}, {"time", s.lowestPressureTime}}},
+                {"floored", ref.floorAtVapourPressure},
+                {"lowestPressure", anyStep ? json(s.lowestPressure) : json(nullptr)},
+                {"lowestAbsolutePressure", anyStep ? json(ref.ambientPressure + s.lowestPressure) : json(nullptr)},
+                {"lowestAt", anyStep ? json{{"step", s.lowestPressureStep}, {"time", s.lowestPressureTime}} : json(nullptr)},
                 {"stepsBelowVapour", s.stepsBelowVapour}};
     const bool thrust = s.lastCycle && s.lastCycle->meanForce.x < 0.0;
     const double belowX = thrust ? s.lastCycle->meanForceBelowVapour.x : 0.0;

@@ -115,9 +115,11 @@ json summaryJson(const coupling::RunSummary& s, const coupling::RunReference& re
                 {"lowestAbsolutePressure", anyStep ? json(ref.ambientPressure + s.lowestPressure) : json(nullptr)},
                 {"lowestAt", anyStep ? json{{"step", s.lowestPressureStep}, {"time", s.lowestPressureTime}} : json(nullptr)},
                 {"stepsBelowVapour", s.stepsBelowVapour}};
-    const bool thrust = s.lastCycle && s.lastCycle->meanForce.x < 0.0;
-    const double belowX = thrust ? s.lastCycle->meanForceBelowVapour.x : 0.0;
-    cav["lastCycleThrustShare"] = thrust ? json(belowX == 0.0 ? 0.0 : belowX / s.lastCycle->meanForce.x) : json(nullptr);
+    cav["lastCycleThrustShare"] = nullptr;
+    if (s.lastCycle && s.lastCycle->meanForce.x < 0.0) {
+        // + 0.0: no panel below p_v gives 0 / −F = −0, which would print as "-0".
+        cav["lastCycleThrustShare"] = s.lastCycle->meanForceBelowVapour.x / s.lastCycle->meanForce.x + 0.0;
+    }
     j["cavitation"] = std::move(cav);
     return j;
 }
